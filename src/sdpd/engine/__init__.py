@@ -1,0 +1,6 @@
+"""The pair engine: one density pass and one force pass, written once, into which kernels and
+models are plugged by code generation (see :mod:`sdpd.engine.codegen`)."""
+from .codegen import compile_passes, cache_dir
+from .pairs import PairEngine
+
+__all__ = ["compile_passes", "cache_dir", "PairEngine"]

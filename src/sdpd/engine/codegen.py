@@ -1,0 +1,97 @@
+"""Code generation of the pair passes with plug-ins (kernels, model pair forces).
+
+Why generate code: numba cannot cache a function that closes over, or receives as an argument,
+another compiled function (checked: every new process recompiled).  A module written to a file
+and imported by name is cached like any other, and its calls to the plug-ins are inlined.
+
+Generated files live in :func:`cache_dir` (``$SDPD_CACHE_DIR``, else ``$XDG_CACHE_HOME/sdpd``,
+else ``~/.cache/sdpd``), named by a hash of the template, the plug-in names, their source code
+and the package version, so editing a model produces a new module instead of a stale cache.
+Files are written atomically (temporary file + rename), so concurrent processes are safe.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import tempfile
+
+from . import templates
+
+__all__ = ["cache_dir", "compile_passes", "load_generated"]
+
+_loaded: dict[str, object] = {}
+
+
+def cache_dir() -> str:
+    d = os.environ.get("SDPD_CACHE_DIR")
+    if not d:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        d = os.path.join(base, "sdpd")
+    d = os.path.join(d, "generated")
+    try:
+        os.makedirs(d, exist_ok=True)
+        if not os.access(d, os.W_OK):
+            raise PermissionError(d)
+    except OSError:
+        d = os.path.join(tempfile.gettempdir(), f"sdpd-generated-{os.getuid()}")
+        os.makedirs(d, exist_ok=True)
+    return d
+
+
+def _source_of(func) -> str:
+    f = getattr(func, "py_func", func)
+    try:
+        return inspect.getsource(f)
+    except (OSError, TypeError):
+        return repr(f)
+
+
+def load_generated(template: str, names: dict, funcs=()) -> object:
+    """Render ``template`` with ``names``, write it to the cache directory and import it."""
+    from .. import __version__
+    src = template.format(**names)
+    h = hashlib.sha1()
+    h.update(src.encode())
+    h.update(__version__.encode())
+    for fn in funcs:
+        h.update(_source_of(fn).encode())
+    modname = "sdpd_generated_" + h.hexdigest()[:16]
+    if modname in _loaded:
+        return _loaded[modname]
+    d = cache_dir()
+    path = os.path.join(d, modname + ".py")
+    if not os.path.exists(path):
+        fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(src)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(modname, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = mod
+    spec.loader.exec_module(mod)
+    _loaded[modname] = mod
+    return mod
+
+
+def _split(func):
+    f = getattr(func, "py_func", func)
+    return f.__module__, f.__name__
+
+
+def compile_passes(kernel_w, kernel_f, pair):
+    """Return (density_pass, force_pass) with the given compiled plug-ins inlined.
+
+    ``kernel_w`` and ``kernel_f`` are module-level numba functions of the scaled radius u = r/h
+    (see :mod:`sdpd.kernels`); ``pair`` is a model's pair function (contract in
+    :mod:`sdpd.engine.templates`).  All three must be importable by module and name.
+    """
+    kw_mod, kw = _split(kernel_w)
+    kf_mod, kf = _split(kernel_f)
+    pm, pn = _split(pair)
+    dens = load_generated(templates.DENSITY_TEMPLATE, {"KW_MOD": kw_mod, "KW": kw}, (kernel_w,))
+    force = load_generated(templates.FORCE_TEMPLATE,
+                           {"KF_MOD": kf_mod, "KF": kf, "PAIR_MOD": pm, "PAIR": pn}, (kernel_f, pair))
+    return dens.density_pass, force.force_pass

@@ -1,0 +1,76 @@
+"""PairEngine: the explicit passes of one force evaluation (SDPD-spec Sec. 5.3).
+
+    1. neighbours   rebuild the Verlet half list if a particle moved more than skin/2
+                    (the state is then re-sorted by cell; see :mod:`sdpd.neighbors`)
+    2. density      d_i = sum_j W_ij, self term included
+    3. fields       per-particle aux (e.g. d_i, P_i/d_i^2) from the model
+    4. forces       one half-pair sweep calling the model's pair function
+
+Only step 2 and 4 loop over pairs; both are generated from the single templates in
+:mod:`sdpd.engine.templates`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..neighbors import NeighborList
+from .codegen import compile_passes
+
+
+class PairEngine:
+    """Holds the neighbour list and the compiled passes of one model.
+
+    Parameters
+    ----------
+    model : PairModel
+    skin : float, optional
+        Verlet skin [length]; default 0.1 * rc.
+    """
+
+    def __init__(self, model, skin=None):
+        self.model = model
+        rc = model.rc
+        self.skin = 0.1 * rc if skin is None else float(skin)
+        self.nlist = NeighborList(rc, self.skin)
+        k = model.kernel
+        self._density_pass, self._force_pass = compile_passes(k.shape_w, k.shape_f, model.pair_function)
+        self.d = None
+        self.aux = None
+        self.virial = None  # (3, 3, 3): category (C, D, R), a, b
+
+    # ------------------------------------------------------------------ neighbours
+    def update_neighbors(self, state, carried=()):
+        """Rebuild the list if needed.  ``carried``: other (N, ...) arrays reordered with the state.
+
+        Returns the list of reordered ``carried`` arrays, or None if nothing was rebuilt.
+        """
+        nl = self.nlist
+        if not nl.needs_rebuild(state.box, state.x):
+            return None
+        perm = nl.sort_permutation(state.box, state.x)
+        state.permute(perm)
+        out = [a[perm] for a in carried]
+        nl.build(state.box, state.x)
+        return out
+
+    # ------------------------------------------------------------------ passes
+    def density(self, state):
+        nl, k = self.nlist, self.model.kernel
+        if self.d is None or self.d.shape[0] != state.N:
+            self.d = np.empty(state.N)
+        self._density_pass(state.x, state.box.L, nl.slab_start, nl.phase_slabs, nl.phase_ptr,
+                           nl.start, nl.neighbors, k.rc ** 2, k.w_norm, k.inv_h, k.W0, self.d)
+        return self.d
+
+    def forces(self, state, v, step, dt, seed, f, want_virial=False):
+        """Compute d, aux and the pair forces at the current positions with velocities ``v``."""
+        nl, k, m = self.nlist, self.model.kernel, self.model
+        d = self.density(state)
+        self.aux = m.particle_fields(state, d, self.aux)
+        vir = np.zeros((nl.n_slab, 27))
+        self._force_pass(state.x, v, state.id, self.aux, m.parameters(dt), state.box.L, np.uint64(seed),
+                         np.uint64(step), nl.slab_start, nl.phase_slabs, nl.phase_ptr, nl.start,
+                         nl.neighbors, k.rc ** 2, k.f_norm, k.inv_h, f, vir, bool(want_virial))
+        if want_virial:
+            self.virial = vir.sum(axis=0).reshape(3, 3, 3)
+        return f

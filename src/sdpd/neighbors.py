@@ -1,0 +1,245 @@
+"""Neighbour search: cell lists and a Verlet half list coloured by x-slabs (SDPD-spec Sec. 5.3).
+
+Design (measured in ``shared/perf-notes.md``):
+
+* A cell grid with cells no smaller than the list radius ``r_list = rc + skin`` gives the
+  candidates; a *half* list (each unordered pair once) is kept and reused until some particle
+  has moved more than ``skin/2`` since the build, so no pair within ``rc`` is ever missed.
+* Particles are sorted by cell at every build (the caller permutes the state with the returned
+  permutation), which keeps memory access local.
+* Determinism with threads: the box is cut into ``n_slab`` x-slabs no thinner than ``r_list``.
+  A pair is stored with the particle whose slab is the same as, or just before, its partner's.
+  Slab ``s`` therefore only writes to particles of slabs ``s`` and ``s+1``, so all even slabs can
+  run concurrently, then all odd slabs: no atomics, and a fixed summation order whatever the
+  number of threads.  ``n_slab`` is made even (or 1) so that the colouring closes periodically.
+* Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32), sized by a counting pass,
+  so the list can never overflow and never drops a pair.  Memory is O(N * neighbours).
+
+Ghost particles (a later MPI decomposition) enter as extra rows with their own global ids; the
+pair noise is keyed by global ids, so pairs that straddle a domain draw identical numbers on
+both sides.
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+__all__ = ["NeighborList", "brute_force_pairs"]
+
+_pjit = dict(cache=True, parallel=True, fastmath=True)
+
+
+@nb.njit(cache=True)
+def _cell_coords(x, L, nc):
+    n = x.shape[0]
+    c = np.empty((n, 3), np.int64)
+    for i in range(n):
+        for a in range(3):
+            k = int(x[i, a] / L[a] * nc[a])
+            if k >= nc[a]:
+                k = nc[a] - 1
+            if k < 0:
+                k = 0
+            c[i, a] = k
+    return c
+
+
+@nb.njit(cache=True)
+def _counting_sort(keys, nkeys):
+    n = keys.shape[0]
+    counts = np.zeros(nkeys + 1, np.int64)
+    for i in range(n):
+        counts[keys[i] + 1] += 1
+    for k in range(nkeys):
+        counts[k + 1] += counts[k]
+    start = counts.copy()
+    perm = np.empty(n, np.int64)
+    pos = counts[:-1].copy()
+    for i in range(n):
+        k = keys[i]
+        perm[pos[k]] = i
+        pos[k] += 1
+    return perm, start
+
+
+@nb.njit(**_pjit)
+def _half_list_pass(x, L, invL, nc, cell_start, cell_of, slab_of, n_slab, offs, noffs, r2max,
+                    start, out, fill):
+    """Count (fill=False) or write (fill=True) the half neighbour list; x is cell-sorted."""
+    n = x.shape[0]
+    for i in nb.prange(n):
+        cx = cell_of[i, 0]
+        cy = cell_of[i, 1]
+        cz = cell_of[i, 2]
+        si = slab_of[i]
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2]
+        cnt = 0
+        pos = start[i] if fill else 0
+        for a in range(noffs[0]):
+            ccx = (cx + offs[0, a]) % nc[0]
+            for b in range(noffs[1]):
+                ccy = (cy + offs[1, b]) % nc[1]
+                for c in range(noffs[2]):
+                    ccz = (cz + offs[2, c]) % nc[2]
+                    cell = (ccx * nc[1] + ccy) * nc[2] + ccz
+                    for j in range(cell_start[cell], cell_start[cell + 1]):
+                        if j == i:
+                            continue
+                        sj = slab_of[j]
+                        if sj == si:
+                            if j < i:
+                                continue
+                        elif sj == (si + 1) % n_slab:
+                            if si == (sj + 1) % n_slab and j < i:
+                                continue
+                        else:
+                            continue
+                        d0 = xi0 - x[j, 0]
+                        d0 -= L[0] * np.rint(d0 * invL[0])
+                        d1 = xi1 - x[j, 1]
+                        d1 -= L[1] * np.rint(d1 * invL[1])
+                        d2 = xi2 - x[j, 2]
+                        d2 -= L[2] * np.rint(d2 * invL[2])
+                        if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
+                            if fill:
+                                out[pos] = j
+                                pos += 1
+                            else:
+                                cnt += 1
+        if not fill:
+            out[i] = cnt
+
+
+@nb.njit(cache=True, parallel=True)
+def _max_displacement2(x, x0, L, invL):
+    n = x.shape[0]
+    d2 = np.empty(n)
+    for i in nb.prange(n):
+        s = 0.0
+        for a in range(3):
+            d = x[i, a] - x0[i, a]
+            d -= L[a] * np.rint(d * invL[a])
+            s += d * d
+        d2[i] = s
+    return d2.max()
+
+
+def _offsets(nc):
+    """Distinct neighbour-cell offsets along one axis with nc cells (deduplicated when nc < 3)."""
+    if nc >= 3:
+        return [-1, 0, 1]
+    return list(range(nc))
+
+
+class NeighborList:
+    """Verlet half list with slab colouring.
+
+    Parameters
+    ----------
+    rc : float
+        Interaction cut-off [length].
+    skin : float
+        Extra list radius [length]; the list is rebuilt when a particle has moved more than
+        ``skin/2`` since the last build.  Larger skins rebuild less often but hold more pairs.
+    """
+
+    def __init__(self, rc: float, skin: float):
+        if not rc > 0:
+            raise ValueError(f"NeighborList: rc must be positive, got {rc!r}")
+        if not skin >= 0:
+            raise ValueError(f"NeighborList: skin must be >= 0, got {skin!r}")
+        self.rc = float(rc)
+        self.skin = float(skin)
+        self.r_list = self.rc + self.skin
+        self.n_builds = 0
+        self.x_build = None
+
+    # ------------------------------------------------------------------ build
+    def sort_permutation(self, box, x):
+        """Cell-major ordering of the particles (x-major, so slabs are contiguous)."""
+        self._setup_grid(box)
+        cells = _cell_coords(x, box.L, self.nc)
+        keys = (cells[:, 0] * self.nc[1] + cells[:, 1]) * self.nc[2] + cells[:, 2]
+        perm, _ = _counting_sort(keys, int(np.prod(self.nc)))
+        return perm
+
+    def _setup_grid(self, box):
+        dim = box.dim
+        nc = np.ones(3, np.int64)
+        for a in range(dim):
+            if box.L[a] < 2.0 * self.r_list:
+                raise ValueError(
+                    f"NeighborList: box edge {box.L[a]:g} along axis {'xyz'[a]} is shorter than "
+                    f"2 (rc + skin) = {2 * self.r_list:g}; enlarge the box or reduce rc/skin")
+            nc[a] = max(1, int(box.L[a] // self.r_list))
+        self.nc = nc
+        ncx = int(nc[0])
+        self.n_slab = ncx if ncx % 2 == 0 or ncx == 1 else ncx - 1
+        offs = np.zeros((3, 3), np.int64)
+        noffs = np.zeros(3, np.int64)
+        for a in range(3):
+            o = _offsets(int(nc[a]))
+            noffs[a] = len(o)
+            offs[a, : len(o)] = o
+        self._offs, self._noffs = offs, noffs
+        if self.n_slab == 1:
+            phases = [[0]]
+        else:
+            phases = [list(range(0, self.n_slab, 2)), list(range(1, self.n_slab, 2))]
+        self.phase_slabs = np.array([s for p in phases for s in p], np.int64)
+        self.phase_ptr = np.cumsum([0] + [len(p) for p in phases]).astype(np.int64)
+
+    def build(self, box, x):
+        """Build the list for cell-sorted positions ``x`` (apply :meth:`sort_permutation` first)."""
+        self._setup_grid(box)
+        nc = self.nc
+        cells = _cell_coords(x, box.L, nc)
+        keys = (cells[:, 0] * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
+        if np.any(np.diff(keys) < 0):
+            raise RuntimeError("NeighborList.build: positions are not cell-sorted")
+        ncell = int(np.prod(nc))
+        cell_start = np.searchsorted(keys, np.arange(ncell + 1)).astype(np.int64)
+        slab_of = (cells[:, 0] * self.n_slab // nc[0]).astype(np.int64)
+        self.slab_start = np.searchsorted(slab_of, np.arange(self.n_slab + 1)).astype(np.int64)
+        invL = 1.0 / box.L
+        n = x.shape[0]
+        counts = np.empty(n, np.int64)
+        r2 = self.r_list ** 2
+        _half_list_pass(x, box.L, invL, nc, cell_start, cells, slab_of, self.n_slab, self._offs,
+                        self._noffs, r2, counts, counts, False)
+        start = np.zeros(n + 1, np.int64)
+        np.cumsum(counts, out=start[1:])
+        nbr = np.empty(int(start[-1]), np.int32)
+        _half_list_pass(x, box.L, invL, nc, cell_start, cells, slab_of, self.n_slab, self._offs,
+                        self._noffs, r2, start, nbr, True)
+        self.start, self.neighbors = start, nbr
+        self.x_build = x.copy()
+        self.n_builds += 1
+
+    def needs_rebuild(self, box, x) -> bool:
+        if self.x_build is None or self.x_build.shape != x.shape:
+            return True
+        return _max_displacement2(x, self.x_build, box.L, 1.0 / box.L) > (0.5 * self.skin) ** 2
+
+    @property
+    def n_pairs(self) -> int:
+        return int(self.neighbors.shape[0])
+
+    def pairs(self):
+        """(i, j) index arrays of all listed pairs (within r_list), for tests and analysis."""
+        i = np.repeat(np.arange(self.start.shape[0] - 1), np.diff(self.start))
+        return i, self.neighbors.astype(np.int64)
+
+    def nbytes(self) -> int:
+        return self.start.nbytes + self.neighbors.nbytes + self.x_build.nbytes
+
+
+def brute_force_pairs(box, x, rc):
+    """All pairs i < j with minimum-image distance < rc, by O(N^2) search (tests only)."""
+    n = x.shape[0]
+    ii, jj = np.triu_indices(n, 1)
+    d = box.minimum_image(x[ii] - x[jj])
+    m = (d * d).sum(1) < rc * rc
+    return ii[m], jj[m]

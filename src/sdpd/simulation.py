@@ -1,0 +1,151 @@
+"""Simulation: a state and its operations (model, integrator, writers, loggers), after HOOMD-blue.
+
+    sim = Simulation(state, model, VelocityVerlet(dt=0.01), seed=1)
+    sim.writers.append(GSDWriter("traj.gsd", period=100))
+    sim.loggers.append(ThermoLogger("thermo.csv", period=10))
+    sim.run(1000)
+
+The order of work in a step is fixed (spec Sec. 11.2): drift + half kick, neighbour update,
+density, per-particle fields, forces (noise keyed by the new step), second half kick, then the
+operations whose period divides the new step.  Forces are computed once at construction, so
+there is no set-up order to get wrong.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .engine import PairEngine
+from .integrators import VelocityVerlet
+from .models.base import PairModel
+from .observables import density_stats, kinetic_temperature, pressure_tensor
+from .state import State
+from .timestep import check_timestep, timestep_limits
+
+__all__ = ["Simulation", "SimulationError"]
+
+
+class SimulationError(RuntimeError):
+    pass
+
+
+class Simulation:
+    """Parameters
+    ----------
+    state : State
+    model : PairModel
+    integrator : VelocityVerlet
+    seed : int
+        Seed of the pair noise (non-negative, < 2^63).
+    skin : float, optional
+        Verlet skin [length], default 0.1 rc.
+    dt_policy : {"refuse", "warn", "ignore"}
+        What to do when dt exceeds the spec Sec. 11.1 limits.
+    """
+
+    def __init__(self, state: State, model: PairModel, integrator: VelocityVerlet, seed: int = 0,
+                 skin=None, dt_policy: str = "refuse", step: int = 0):
+        if not isinstance(state, State):
+            raise TypeError("Simulation: state must be a sdpd.State")
+        if not isinstance(model, PairModel):
+            raise TypeError("Simulation: model must be a PairModel such as IsothermalSDPD")
+        if model.dim != state.dim:
+            raise ValueError(f"Simulation: the model is {model.dim}D (its kernel) but the state is {state.dim}D")
+        seed = int(seed)
+        if not 0 <= seed < 2 ** 63:
+            raise ValueError(f"Simulation: seed must be in [0, 2^63), got {seed}")
+        self.state, self.model, self.integrator = state, model, integrator
+        self.seed, self.step, self.dt_policy = seed, int(step), dt_policy
+        self.engine = PairEngine(model, skin)
+        self.writers: list = []
+        self.loggers: list = []
+        self.time = self.step * integrator.dt
+        self.f = np.zeros((state.N, 3))
+        self._vt = np.empty((state.N, 3))
+        self._inv_m = 1.0 / state.mass
+        self.timings = {"steps": 0, "seconds": 0.0}
+        self._compute_forces(state.v, want_virial=True)
+        check_timestep(integrator.dt, self.timestep_limits(), dt_policy)
+
+    # ------------------------------------------------------------------ core
+    def _compute_forces(self, v, want_virial):
+        st = self.state
+        moved = self.engine.update_neighbors(st, carried=(self.f, v, self._vt))
+        if moved is not None:
+            self.f, v, self._vt = moved
+            self._inv_m = 1.0 / st.mass
+        self.engine.forces(st, v, self.step, self.integrator.dt, self.seed, self.f, want_virial)
+
+    def _wants(self, step):
+        return [op for op in self.writers + self.loggers if step % op.period == 0]
+
+    def _act(self, ops):
+        for op in ops:
+            op.act(self)
+        self._last_act = self.step
+
+    def run(self, steps: int, progress=None):
+        """Advance ``steps`` time steps.  ``progress(sim)`` is called after every step if given.
+
+        Writers and loggers act at every step divisible by their period, including the
+        current step on the first call if they have not acted on it yet.
+        """
+        steps = int(steps)
+        if steps < 0:
+            raise ValueError("Simulation.run: steps must be >= 0")
+        st, integ = self.state, self.integrator
+        if getattr(self, "_last_act", None) != self.step:
+            self._act(self._wants(self.step))
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            integ.first_half(st, self.f, self._inv_m, self._vt)
+            self.step += 1
+            self.time = self.step * integ.dt
+            ops = self._wants(self.step)
+            self._compute_forces(self._vt, want_virial=bool(ops))
+            integ.second_half(st, self.f, self._inv_m)
+            if not (np.isfinite(self.f).all() and np.isfinite(st.v).all()):
+                self._check_finite()
+            self._act(ops)
+            if progress is not None:
+                progress(self)
+        self.timings["steps"] += steps
+        self.timings["seconds"] += time.perf_counter() - t0
+        return self
+
+    def _check_finite(self):
+        bad = ~np.isfinite(self.state.v).all(axis=1) | ~np.isfinite(self.f).all(axis=1)
+        ids = self.state.id[bad][:10]
+        raise SimulationError(f"non-finite velocity or force at step {self.step} for particle ids "
+                              f"{ids.tolist()}: the run is unstable (dt too large, or c too small?)")
+
+    # ------------------------------------------------------------------ observables
+    @property
+    def density(self):
+        """Number density d_i of each particle at the last force evaluation [1/length^D]."""
+        return self.engine.d
+
+    def thermo(self) -> dict:
+        """Instantaneous thermodynamic quantities (spec Sec. 13.1; observables module)."""
+        st = self.state
+        out = {"step": self.step, "time": self.time, "kT": kinetic_temperature(st)}
+        out["kinetic_energy"] = st.kinetic_energy()
+        mom = st.momentum()
+        out.update({"px": float(mom[0]), "py": float(mom[1]), "pz": float(mom[2])})
+        if self.engine.virial is not None:
+            pt = pressure_tensor(st, self.engine.virial)
+            D = st.dim
+            for k in ("total", "kinetic", "conservative", "dissipative", "random"):
+                out[f"P_{k}"] = float(np.trace(pt[k]) / D)
+            out["Pxy"] = float(pt["total"][0, 1])
+        out["P_eos_mean"] = float(np.mean(self.model.pressures(st, self.engine.d)))
+        out.update(density_stats(st, self.engine.d))
+        return out
+
+    def timestep_limits(self):
+        return timestep_limits(self.model, self.state, self.f)
+
+    def __repr__(self):
+        return f"Simulation(step={self.step}, {self.state!r}, {self.model!r}, {self.integrator!r})"

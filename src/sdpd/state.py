@@ -1,0 +1,165 @@
+"""Particle state: a periodic box and structure-of-arrays particle data (SDPD-spec Sec. 2).
+
+Every particle carries, from day one, a global id (``int64``), a type index (``int32``) and
+a mass (``float64``), next to position, velocity and periodic image counts.  Arrays are
+float64 and C-contiguous; vectors are stored as (N, 3) even in 2D (z = 0 there), so one
+compiled loop serves both dimensions.
+
+Particles may be reordered (spatial sorting at neighbour-list rebuilds): the global id, not
+the array index, is the identity of a particle.  Ghost particles for domain decomposition
+are planned as extra rows after ``n_local`` with their own global ids.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["Box", "State"]
+
+
+class Box:
+    """Orthorhombic periodic box [0, Lx) x [0, Ly) x [0, Lz).
+
+    Parameters
+    ----------
+    lengths : sequence of 2 or 3 floats
+        Edge lengths [length].  Two values give a 2D box.
+    """
+
+    def __init__(self, lengths):
+        lengths = [float(x) for x in lengths]
+        if len(lengths) not in (2, 3):
+            raise ValueError(f"Box: give 2 or 3 edge lengths, got {len(lengths)}")
+        if not all(math.isfinite(x) and x > 0 for x in lengths):
+            raise ValueError(f"Box: edge lengths must be positive and finite, got {lengths}")
+        self.dim = len(lengths)
+        L = np.ones(3)
+        L[: self.dim] = lengths
+        self.L = L
+        self.periodic = (True,) * self.dim
+
+    @property
+    def lengths(self):
+        return tuple(self.L[: self.dim])
+
+    @property
+    def volume(self) -> float:
+        return float(np.prod(self.L[: self.dim]))
+
+    def wrap(self, x):
+        """Wrap positions into [0, L); returns (wrapped, image shifts)."""
+        img = np.floor(x / self.L).astype(np.int64)
+        img[:, self.dim:] = 0
+        return x - img * self.L, img
+
+    def minimum_image(self, dx):
+        dx = np.array(dx, dtype=np.float64, copy=True)
+        dx[..., : self.dim] -= self.L[: self.dim] * np.round(dx[..., : self.dim] / self.L[: self.dim])
+        return dx
+
+    def to_dict(self):
+        return {"lengths": list(self.lengths)}
+
+    def __repr__(self):
+        return f"Box({list(self.lengths)})"
+
+
+class State:
+    """Particles in a box.
+
+    Attributes (all length N, reordered together by :meth:`permute`):
+
+    ``x`` (N,3) positions [length], wrapped into the box; ``v`` (N,3) velocities
+    [length/time]; ``image`` (N,3) int64 periodic image counts (unwrapped = x + image*L);
+    ``mass`` (N,) [mass]; ``id`` (N,) int64 global ids; ``type`` (N,) int32 type indices.
+    Models may register extra per-particle fields (``extra``), which are permuted as well.
+    """
+
+    def __init__(self, box: Box, x, v=None, mass=1.0, ids=None, types=None, type_names=("A",)):
+        self.box = box
+        x = np.array(x, dtype=np.float64)
+        if x.ndim != 2 or x.shape[1] not in (box.dim, 3):
+            raise ValueError(f"State: positions must have shape (N, {box.dim}), got {x.shape}")
+        n = x.shape[0]
+        if n < 2:
+            raise ValueError("State: need at least 2 particles")
+        X = np.zeros((n, 3))
+        X[:, : box.dim] = x[:, : box.dim]
+        if not np.all(np.isfinite(X)):
+            raise ValueError("State: positions contain non-finite values")
+        self.x, self.image = box.wrap(X)
+        V = np.zeros((n, 3))
+        if v is not None:
+            v = np.asarray(v, dtype=np.float64)
+            if v.shape[0] != n:
+                raise ValueError(f"State: {v.shape[0]} velocities for {n} particles")
+            V[:, : box.dim] = v[:, : box.dim]
+        self.v = V
+        self.mass = np.broadcast_to(np.asarray(mass, dtype=np.float64), (n,)).copy()
+        if np.any(~(self.mass > 0)):
+            raise ValueError("State: masses must be positive")
+        self.id = np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, dtype=np.int64).copy()
+        if self.id.shape != (n,) or np.unique(self.id).size != n or self.id.min() < 0:
+            raise ValueError("State: ids must be N distinct non-negative integers")
+        self.type = np.zeros(n, np.int32) if types is None else np.asarray(types, dtype=np.int32).copy()
+        self.type_names = tuple(type_names)
+        self.extra: dict[str, np.ndarray] = {}
+
+    # ------------------------------------------------------------------ basic properties
+    @property
+    def N(self) -> int:
+        return self.x.shape[0]
+
+    @property
+    def dim(self) -> int:
+        return self.box.dim
+
+    @property
+    def spacing(self) -> float:
+        """Mean particle spacing Delta = (V_box/N)^(1/D) [length]."""
+        return (self.box.volume / self.N) ** (1.0 / self.dim)
+
+    def unwrapped(self):
+        return self.x + self.image * self.box.L
+
+    def momentum(self):
+        """Total linear momentum sum_i m_i v_i (3-vector)."""
+        return (self.mass[:, None] * self.v).sum(axis=0)
+
+    def kinetic_energy(self) -> float:
+        return 0.5 * float(np.sum(self.mass[:, None] * self.v * self.v))
+
+    # ------------------------------------------------------------------ ordering
+    def per_particle_arrays(self):
+        d = {"x": self.x, "v": self.v, "image": self.image, "mass": self.mass, "id": self.id,
+             "type": self.type}
+        d.update(self.extra)
+        return d
+
+    def permute(self, perm):
+        """Reorder every per-particle array by ``perm`` (new[k] = old[perm[k]])."""
+        self.x = self.x[perm]
+        self.v = self.v[perm]
+        self.image = self.image[perm]
+        self.mass = self.mass[perm]
+        self.id = self.id[perm]
+        self.type = self.type[perm]
+        for k in self.extra:
+            self.extra[k] = self.extra[k][perm]
+
+    def sorted_by_id(self):
+        """Index array that puts particles in global-id order."""
+        return np.argsort(self.id, kind="stable")
+
+    def copy(self) -> "State":
+        s = State.__new__(State)
+        s.box = self.box
+        s.x, s.v, s.image = self.x.copy(), self.v.copy(), self.image.copy()
+        s.mass, s.id, s.type = self.mass.copy(), self.id.copy(), self.type.copy()
+        s.type_names = self.type_names
+        s.extra = {k: a.copy() for k, a in self.extra.items()}
+        return s
+
+    def __repr__(self):
+        return f"State(N={self.N}, dim={self.dim}, box={self.box})"
