@@ -1,3 +1,32 @@
 """sdpd: smoothed dissipative particle dynamics in Python (Español & Revenga 2003;
-Ellero & Español 2018).  See ``shared/physics/SDPD-spec.md`` for the equations."""
+Ellero & Español 2018).  Equations: ``shared/physics/SDPD-spec.md`` (cited as "spec Sec. n").
+
+Layers, from the bottom up (no module imports from a layer above it):
+
+    kernels, eos, noise                 pure functions and small parameter objects
+    state, neighbors                    particle arrays, box, neighbour lists
+    models                              pair forces (IsothermalSDPD, ...)
+    engine                              the single density and force pass, plug-ins generated in
+    integrators, timestep, observables  time stepping and measurements
+    simulation                          Simulation: state + operations
+    io, config, cli                     writers, loggers, case files, command line
+"""
 __version__ = "0.1.0"
+
+from .kernels import (CubicSplineKernel, Kernel, LucyKernel, QuinticSplineKernel,  # noqa: E402
+                      WendlandC2Kernel, WendlandC4Kernel, WendlandC6Kernel)
+from .eos import CustomEOS, IdealGasEOS, LinearEOS, TaitEOS  # noqa: E402
+from .state import Box, State  # noqa: E402
+from .setup import fluid_state, lattice, maxwell_boltzmann  # noqa: E402
+from .models import IsothermalSDPD, PairModel, viscous_coefficients  # noqa: E402
+from .integrators import VelocityVerlet  # noqa: E402
+from .timestep import TimeStepError, check_timestep, timestep_limits  # noqa: E402
+from .simulation import Simulation, SimulationError  # noqa: E402
+
+__all__ = [
+    "Kernel", "LucyKernel", "CubicSplineKernel", "QuinticSplineKernel", "WendlandC2Kernel",
+    "WendlandC4Kernel", "WendlandC6Kernel", "TaitEOS", "LinearEOS", "IdealGasEOS", "CustomEOS",
+    "Box", "State", "fluid_state", "lattice", "maxwell_boltzmann", "IsothermalSDPD", "PairModel",
+    "viscous_coefficients", "VelocityVerlet", "timestep_limits", "check_timestep", "TimeStepError",
+    "Simulation", "SimulationError",
+]
