@@ -13,7 +13,9 @@ Design (measured in ``shared/perf-notes.md``):
   run concurrently, then all odd slabs: no atomics, and a fixed summation order whatever the
   number of threads.  ``n_slab`` is made even (or 1) so that the colouring closes periodically.
 * Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32), sized by a counting pass,
-  so the list can never overflow and never drops a pair.  Memory is O(N * neighbours).
+  so the list can never overflow and never drops a pair.  Particle i's partners are
+  ``neighbors[start[i] : start[i+1] - 1]`` (one scratch slot per particle lets the build run
+  branch-free).  Memory is O(N * neighbours).
 
 Ghost particles (a later MPI decomposition) enter as extra rows with their own global ids; the
 pair noise is keyed by global ids, so pairs that straddle a domain draw identical numbers on
@@ -27,6 +29,10 @@ import numpy as np
 __all__ = ["NeighborList", "brute_force_pairs"]
 
 _pjit = dict(cache=True, parallel=True, fastmath=True)
+
+# cells are r_list / CELL_DIVISIONS wide; the stencil then reaches CELL_DIVISIONS cells each way
+# (2: 125 cells of (r/2)^3 = 15.6 r^3 of candidates per particle instead of 27 r^3)
+CELL_DIVISIONS = 2
 
 
 @nb.njit(cache=True)
@@ -63,15 +69,26 @@ def _counting_sort(keys, nkeys):
 
 
 @nb.njit(**_pjit)
-def _half_list_pass(x, L, invL, nc, cell_start, cell_of, slab_of, n_slab, offs, noffs, r2max,
-                    start, out, fill):
-    """Count (fill=False) or write (fill=True) the half neighbour list; x is cell-sorted."""
+def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, r2max, start, out, fill):
+    """Count (fill=False) or write (fill=True) the half neighbour list; x is cell-sorted.
+
+    Ownership (see the module docstring): particle indices are slab-major, so a pair belongs to
+    the lower index, except across the periodic x boundary (``wrap_rule``: n_slab >= 3) where it
+    belongs to the higher one (slab n_slab - 1 precedes slab 0).  Branch-free: the candidate test
+    is unpredictable, so it is turned into arithmetic; the fill pass writes every candidate and
+    advances only on a hit, into a region with one spare slot per particle.
+    """
     n = x.shape[0]
+    L0 = L[0]
+    L1 = L[1]
+    L2 = L[2]
+    h0 = 0.5 * L0
+    h1 = 0.5 * L1
+    h2 = 0.5 * L2
     for i in nb.prange(n):
         cx = cell_of[i, 0]
         cy = cell_of[i, 1]
         cz = cell_of[i, 2]
-        si = slab_of[i]
         xi0 = x[i, 0]
         xi1 = x[i, 1]
         xi2 = x[i, 2]
@@ -85,29 +102,21 @@ def _half_list_pass(x, L, invL, nc, cell_start, cell_of, slab_of, n_slab, offs, 
                     ccz = (cz + offs[2, c]) % nc[2]
                     cell = (ccx * nc[1] + ccy) * nc[2] + ccz
                     for j in range(cell_start[cell], cell_start[cell + 1]):
-                        if j == i:
-                            continue
-                        sj = slab_of[j]
-                        if sj == si:
-                            if j < i:
-                                continue
-                        elif sj == (si + 1) % n_slab:
-                            if si == (sj + 1) % n_slab and j < i:
-                                continue
-                        else:
-                            continue
                         d0 = xi0 - x[j, 0]
-                        d0 -= L[0] * np.rint(d0 * invL[0])
+                        up = d0 > h0
+                        dn = d0 < -h0
+                        d0 -= (L0 if up else 0.0) - (L0 if dn else 0.0)
                         d1 = xi1 - x[j, 1]
-                        d1 -= L[1] * np.rint(d1 * invL[1])
+                        d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)
                         d2 = xi2 - x[j, 2]
-                        d2 -= L[2] * np.rint(d2 * invL[2])
-                        if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
-                            if fill:
-                                out[pos] = j
-                                pos += 1
-                            else:
-                                cnt += 1
+                        d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
+                        own = (j > i) != ((up or dn) and wrap_rule)
+                        hit = 1 if (d0 * d0 + d1 * d1 + d2 * d2 < r2max) and own else 0
+                        if fill:
+                            out[pos] = j
+                            pos += hit
+                        else:
+                            cnt += hit
         if not fill:
             out[i] = cnt
 
@@ -126,10 +135,11 @@ def _max_displacement2(x, x0, L, invL):
     return d2.max()
 
 
-def _offsets(nc):
-    """Distinct neighbour-cell offsets along one axis with nc cells (deduplicated when nc < 3)."""
-    if nc >= 3:
-        return [-1, 0, 1]
+def _offsets(nc, reach):
+    """Distinct neighbour-cell offsets -reach..reach along an axis of nc cells (deduplicated
+    when the stencil would wrap onto itself)."""
+    if nc >= 2 * reach + 1:
+        return list(range(-reach, reach + 1))
     return list(range(nc))
 
 
@@ -173,14 +183,15 @@ class NeighborList:
                 raise ValueError(
                     f"NeighborList: box edge {box.L[a]:g} along axis {'xyz'[a]} is shorter than "
                     f"2 (rc + skin) = {2 * self.r_list:g}; enlarge the box or reduce rc/skin")
-            nc[a] = max(1, int(box.L[a] // self.r_list))
+            nc[a] = max(1, int(box.L[a] // (self.r_list / CELL_DIVISIONS)))
         self.nc = nc
-        ncx = int(nc[0])
-        self.n_slab = ncx if ncx % 2 == 0 or ncx == 1 else ncx - 1
-        offs = np.zeros((3, 3), np.int64)
+        # slabs of >= CELL_DIVISIONS cells, i.e. no thinner than r_list; an even count (or 1)
+        ns = max(1, int(nc[0]) // CELL_DIVISIONS)
+        self.n_slab = ns if ns % 2 == 0 or ns == 1 else ns - 1
+        offs = np.zeros((3, 2 * CELL_DIVISIONS + 1), np.int64)
         noffs = np.zeros(3, np.int64)
         for a in range(3):
-            o = _offsets(int(nc[a]))
+            o = _offsets(int(nc[a]), CELL_DIVISIONS if a < dim else 0)
             noffs[a] = len(o)
             offs[a, : len(o)] = o
         self._offs, self._noffs = offs, noffs
@@ -201,19 +212,20 @@ class NeighborList:
             raise RuntimeError("NeighborList.build: positions are not cell-sorted")
         ncell = int(np.prod(nc))
         cell_start = np.searchsorted(keys, np.arange(ncell + 1)).astype(np.int64)
-        slab_of = (cells[:, 0] * self.n_slab // nc[0]).astype(np.int64)
+        slab_of = cells[:, 0] * self.n_slab // nc[0]
         self.slab_start = np.searchsorted(slab_of, np.arange(self.n_slab + 1)).astype(np.int64)
-        invL = 1.0 / box.L
         n = x.shape[0]
         counts = np.empty(n, np.int64)
         r2 = self.r_list ** 2
-        _half_list_pass(x, box.L, invL, nc, cell_start, cells, slab_of, self.n_slab, self._offs,
-                        self._noffs, r2, counts, counts, False)
+        wrap_rule = self.n_slab >= 3
+        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs, r2,
+                        counts, counts, False)
+        # particle i's neighbours are nbr[start[i] : start[i+1] - 1]; the last slot is scratch
         start = np.zeros(n + 1, np.int64)
-        np.cumsum(counts, out=start[1:])
+        np.cumsum(counts + 1, out=start[1:])
         nbr = np.empty(int(start[-1]), np.int32)
-        _half_list_pass(x, box.L, invL, nc, cell_start, cells, slab_of, self.n_slab, self._offs,
-                        self._noffs, r2, start, nbr, True)
+        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs, r2,
+                        start, nbr, True)
         self.start, self.neighbors = start, nbr
         self.x_build = x.copy()
         self.n_builds += 1
@@ -225,12 +237,19 @@ class NeighborList:
 
     @property
     def n_pairs(self) -> int:
-        return int(self.neighbors.shape[0])
+        return int(self.neighbors.shape[0] - (self.start.shape[0] - 1))
+
+    def counts(self):
+        """Number of listed partners of each particle."""
+        return np.diff(self.start) - 1
 
     def pairs(self):
         """(i, j) index arrays of all listed pairs (within r_list), for tests and analysis."""
-        i = np.repeat(np.arange(self.start.shape[0] - 1), np.diff(self.start))
-        return i, self.neighbors.astype(np.int64)
+        c = self.counts()
+        i = np.repeat(np.arange(c.shape[0]), c)
+        keep = np.ones(self.neighbors.shape[0], bool)
+        keep[self.start[1:] - 1] = False
+        return i, self.neighbors[keep].astype(np.int64)
 
     def nbytes(self) -> int:
         return self.start.nbytes + self.neighbors.nbytes + self.x_build.nbytes

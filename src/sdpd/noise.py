@@ -22,7 +22,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["pair_key", "uniform3", "gaussian3", "normal3", "pair_sign", "NOISE_DISTRIBUTIONS",
+__all__ = ["step_key", "pair_hash", "pair_key", "uniform3", "gaussian3", "normal3", "pair_sign", "NOISE_DISTRIBUTIONS",
            "sample_pair_numbers"]
 
 NOISE_DISTRIBUTIONS = {"uniform": 0, "gaussian": 1}
@@ -55,18 +55,30 @@ def _mix(z):
 
 
 @nb.njit(**_jit)
+def step_key(seed, step, stream):
+    """64-bit key of one (seed, step, stream); computed once per step, outside the pair loop."""
+    k = _mix(np.uint64(seed) * _GOLD + np.uint64(stream))
+    return _mix(k ^ (np.uint64(step) * _M1))
+
+
+@nb.njit(**_jit)
+def pair_hash(skey, id_i, id_j):
+    """Key of an unordered pair from a step key; symmetric in (id_i, id_j)."""
+    lo = min(id_i, id_j)
+    hi = max(id_i, id_j)
+    k = _mix(skey ^ np.uint64(lo))
+    return _mix(k ^ (np.uint64(hi) * _M2))
+
+
+@nb.njit(**_jit)
 def pair_key(seed, step, id_i, id_j, stream):
     """64-bit key of an unordered pair at one step; symmetric in (id_i, id_j).
 
     ``seed``, ``step``, ids and ``stream`` are non-negative integers; ``stream`` separates
-    independent uses (momentum noise, heat noise, ...) within one step.
+    independent uses (momentum noise, heat noise, ...) within one step.  Equal to
+    ``pair_hash(step_key(seed, step, stream), id_i, id_j)``.
     """
-    lo = min(id_i, id_j)
-    hi = max(id_i, id_j)
-    k = _mix(np.uint64(seed) * _GOLD + np.uint64(stream))
-    k = _mix(k ^ (np.uint64(step) * _M1))
-    k = _mix(k ^ np.uint64(lo))
-    return _mix(k ^ (np.uint64(hi) * _M2))
+    return pair_hash(step_key(seed, step, stream), id_i, id_j)
 
 
 @nb.njit(**_jit)
@@ -78,7 +90,7 @@ def pair_sign(id_i, id_j):
 @nb.njit(**_jit)
 def uniform3(key):
     """Three unit-variance uniform numbers sqrt(3)(2u-1), u on a 2^-21 grid, from one key."""
-    h = _mix(key)
+    h = key
     u0 = (float(h & _MASK21) + 0.5) * _INV21
     u1 = (float((h >> _S21) & _MASK21) + 0.5) * _INV21
     u2 = (float((h >> _S42) & _MASK21) + 0.5) * _INV21
@@ -88,7 +100,7 @@ def uniform3(key):
 @nb.njit(**_jit)
 def gaussian3(key):
     """Three independent N(0,1) numbers by Box-Muller from two 64-bit hashes of ``key``."""
-    h1 = _mix(key)
+    h1 = key
     h2 = _mix(key ^ _GOLD)
     u1 = (float(h1 & _MASK32) + 0.5) * _INV32
     u2 = (float(h1 >> _S32) + 0.5) * _INV32

@@ -49,10 +49,11 @@ def _source_of(func) -> str:
         return repr(f)
 
 
-def load_generated(template: str, names: dict, funcs=()) -> object:
-    """Render ``template`` with ``names``, write it to the cache directory and import it."""
+def load_generated(src: str, funcs=()) -> object:
+    """Write the module source ``src`` to the cache directory and import it.
+
+    ``funcs``: the plug-ins it imports; their source enters the file name's hash."""
     from .. import __version__
-    src = template.format(**names)
     h = hashlib.sha1()
     h.update(src.encode())
     h.update(__version__.encode())
@@ -82,7 +83,7 @@ def _split(func):
 
 
 def compile_passes(kernel_w, kernel_f, pair):
-    """Return (density_pass, force_pass) with the given compiled plug-ins inlined.
+    """Return (density_pass, force_pass, force_pass_virial) with the given compiled plug-ins inlined.
 
     ``kernel_w`` and ``kernel_f`` are module-level numba functions of the scaled radius u = r/h
     (see :mod:`sdpd.kernels`); ``pair`` is a model's pair function (contract in
@@ -91,7 +92,7 @@ def compile_passes(kernel_w, kernel_f, pair):
     kw_mod, kw = _split(kernel_w)
     kf_mod, kf = _split(kernel_f)
     pm, pn = _split(pair)
-    dens = load_generated(templates.DENSITY_TEMPLATE, {"KW_MOD": kw_mod, "KW": kw}, (kernel_w,))
-    force = load_generated(templates.FORCE_TEMPLATE,
-                           {"KF_MOD": kf_mod, "KF": kf, "PAIR_MOD": pm, "PAIR": pn}, (kernel_f, pair))
-    return dens.density_pass, force.force_pass
+    dens = load_generated(templates.DENSITY_TEMPLATE.format(KW_MOD=kw_mod, KW=kw), (kernel_w,))
+    force = load_generated(templates.render_force_module(
+        {"KF_MOD": kf_mod, "KF": kf, "PAIR_MOD": pm, "PAIR": pn}), (kernel_f, pair))
+    return dens.density_pass, force.force_pass, force.force_pass_virial

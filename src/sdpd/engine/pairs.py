@@ -16,6 +16,8 @@ import numpy as np
 from ..neighbors import NeighborList
 from .codegen import compile_passes
 
+N_PARAMS = 16  # length of the parameter tuple handed to a pair function (templates.py)
+
 
 class PairEngine:
     """Holds the neighbour list and the compiled passes of one model.
@@ -33,7 +35,7 @@ class PairEngine:
         self.skin = 0.1 * rc if skin is None else float(skin)
         self.nlist = NeighborList(rc, self.skin)
         k = model.kernel
-        self._density_pass, self._force_pass = compile_passes(k.shape_w, k.shape_f, model.pair_function)
+        self._density_pass, self._force_pass, self._force_pass_virial = compile_passes(k.shape_w, k.shape_f, model.pair_function)
         self.d = None
         self.aux = None
         self.virial = None  # (3, 3, 3): category (C, D, R), a, b
@@ -68,9 +70,15 @@ class PairEngine:
         d = self.density(state)
         self.aux = m.particle_fields(state, d, self.aux)
         vir = np.zeros((nl.n_slab, 27))
-        self._force_pass(state.x, v, state.id, self.aux, m.parameters(dt), state.box.L, np.uint64(seed),
-                         np.uint64(step), nl.slab_start, nl.phase_slabs, nl.phase_ptr, nl.start,
-                         nl.neighbors, k.rc ** 2, k.f_norm, k.inv_h, f, vir, bool(want_virial))
+        mp = m.parameters(dt)
+        if mp.shape[0] > N_PARAMS:
+            raise ValueError(f"{type(m).__name__}.parameters has {mp.shape[0]} entries; the engine passes {N_PARAMS}")
+        p = np.zeros(N_PARAMS)
+        p[: mp.shape[0]] = mp
+        fp = self._force_pass_virial if want_virial else self._force_pass
+        fp(state.x, v, state.id, self.aux, p, state.box.L, np.uint64(seed), np.uint64(step),
+           nl.slab_start, nl.phase_slabs, nl.phase_ptr, nl.start, nl.neighbors, k.rc ** 2, k.f_norm,
+           k.inv_h, f, vir)
         if want_virial:
             self.virial = vir.sum(axis=0).reshape(3, 3, 3)
         return f

@@ -57,13 +57,11 @@ def viscous_coefficients(eta: float, zeta: float, dim: int):
 @nb.njit(cache=True, inline="always", fastmath=True)
 def isothermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Pair force of isothermal SDPD on i from j (contract: sdpd.engine.templates)."""
-    di = aux[i, 0]
-    dj = aux[j, 0]
     c = (aux[i, 1] + aux[j, 1]) * fk
     cx = c * dx
     cy = c * dy
     cz = c * dz
-    g = fk / (di * dj)
+    g = fk * aux[i, 0] * aux[j, 0]  # F_ij / (d_i d_j)
     ir = 1.0 / r
     ex = dx * ir
     ey = dy * ir
@@ -178,14 +176,15 @@ class IsothermalSDPD(PairModel):
         return p
 
     def particle_fields(self, state, d, out=None):
-        """aux[:, 0] = d_i, aux[:, 1] = P_i / d_i^2 with P_i = P(m_i d_i)."""
+        """aux[:, 0] = 1/d_i, aux[:, 1] = P_i / d_i^2 with P_i = P(m_i d_i)."""
         n = d.shape[0]
         if out is None or out.shape != (n, 2):
             out = np.empty((n, 2))
         rho = state.mass * d
         P = self.eos.pressure(rho)
-        out[:, 0] = d
-        out[:, 1] = P / (d * d)
+        inv_d = 1.0 / d
+        out[:, 0] = inv_d
+        out[:, 1] = P * inv_d * inv_d
         return out
 
     def pressures(self, state, d):
