@@ -91,9 +91,10 @@ class TaitEOS(EquationOfState):
         self.B = self.rho0 * self.c0 ** 2 / self.gamma
 
     def pressure(self, rho, out=None):
-        rho = np.ascontiguousarray(rho, dtype=np.float64)
+        rho = np.asarray(rho, dtype=np.float64)
         if rho.ndim == 0:
             return float(self.B * ((rho / self.rho0) ** self.gamma - 1.0) + self.background_pressure)
+        rho = np.ascontiguousarray(rho)
         if out is None:
             out = np.empty_like(rho)
         return _tait_pressure(rho, self.rho0, self.gamma, self.B, self.background_pressure, out)

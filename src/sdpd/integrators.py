@@ -21,8 +21,8 @@ __all__ = ["VelocityVerlet"]
 
 
 @nb.njit(cache=True, parallel=True)
-def _drift_kick(x, v, f, inv_m, image, L, dt, lam, vt):
-    """x += dt v + dt^2/2m f;  v += dt/2m f;  vt = v + (lam - 1/2) dt/m f;  wrap x."""
+def _drift_kick(x, v, f, inv_m, image, L, dt, lam, vt, want_vt):
+    """x += dt v + dt^2/2m f;  v += dt/2m f;  vt = v + (lam - 1/2) dt/m f (if want_vt);  wrap x."""
     n = x.shape[0]
     c = lam - 0.5
     for i in nb.prange(n):
@@ -43,7 +43,8 @@ def _drift_kick(x, v, f, inv_m, image, L, dt, lam, vt):
                 image[i, a] += int(s)
             x[i, a] = xa
             v[i, a] = va
-            vt[i, a] = va + c * h * fa
+            if want_vt:
+                vt[i, a] = va + c * h * fa
 
 
 @nb.njit(cache=True, parallel=True)
@@ -75,9 +76,13 @@ class VelocityVerlet:
         if not (0.0 <= lam <= 1.0):
             raise ValueError(f"VelocityVerlet: lam must lie in [0, 1], got {lam!r}")
         self.dt, self.lam = dt, lam
+        self.needs_vt = lam != 0.5
 
     def first_half(self, state, f, inv_m, vt):
-        _drift_kick(state.x, state.v, f, inv_m, state.image, state.box.L, self.dt, self.lam, vt)
+        """Drift and half kick; fills ``vt`` with v~ when lambda != 1/2 (else v~ = v)."""
+        want = vt is not None
+        _drift_kick(state.x, state.v, f, inv_m, state.image, state.box.L, self.dt, self.lam,
+                    vt if want else f, want)
 
     def second_half(self, state, f, inv_m):
         _kick(state.v, f, inv_m, self.dt)

@@ -38,7 +38,7 @@ CELL_DIVISIONS = 2
 @nb.njit(cache=True)
 def _cell_coords(x, L, nc):
     n = x.shape[0]
-    c = np.empty((n, 3), np.int64)
+    c = np.empty((n, 3), np.int32)
     for i in range(n):
         for a in range(3):
             k = int(x[i, a] / L[a] * nc[a])
@@ -172,7 +172,7 @@ class NeighborList:
         self._setup_grid(box)
         cells = _cell_coords(x, box.L, self.nc)
         keys = (cells[:, 0] * self.nc[1] + cells[:, 1]) * self.nc[2] + cells[:, 2]
-        perm, _ = _counting_sort(keys, int(np.prod(self.nc)))
+        perm, _ = _counting_sort(keys.astype(np.int64), int(np.prod(self.nc)))
         return perm
 
     def _setup_grid(self, box):

@@ -63,19 +63,24 @@ class Simulation:
         self.loggers: list = []
         self.time = self.step * integrator.dt
         self.f = np.zeros((state.N, 3))
-        self._vt = np.empty((state.N, 3))
+        # force-evaluation velocities v~ (spec Sec. 11.2); only stored when lambda != 1/2
+        self._vt = np.empty((state.N, 3)) if integrator.needs_vt else None
         self._inv_m = 1.0 / state.mass
         self.timings = {"steps": 0, "seconds": 0.0}
-        self._compute_forces(state.v, want_virial=True)
+        self._compute_forces(False, want_virial=True)
         check_timestep(integrator.dt, self.timestep_limits(), dt_policy)
 
     # ------------------------------------------------------------------ core
-    def _compute_forces(self, v, want_virial):
+    def _compute_forces(self, use_vt, want_virial):
         st = self.state
-        moved = self.engine.update_neighbors(st, carried=(self.f, v, self._vt))
+        carried = (self.f,) if self._vt is None else (self.f, self._vt)
+        moved = self.engine.update_neighbors(st, carried=carried)
         if moved is not None:
-            self.f, v, self._vt = moved
+            self.f = moved[0]
+            if self._vt is not None:
+                self._vt = moved[1]
             self._inv_m = 1.0 / st.mass
+        v = self._vt if use_vt and self._vt is not None else st.v
         self.engine.forces(st, v, self.step, self.integrator.dt, self.seed, self.f, want_virial)
 
     def _wants(self, step):
@@ -104,7 +109,7 @@ class Simulation:
             self.step += 1
             self.time = self.step * integ.dt
             ops = self._wants(self.step)
-            self._compute_forces(self._vt, want_virial=bool(ops))
+            self._compute_forces(True, want_virial=bool(ops))
             integ.second_half(st, self.f, self._inv_m)
             if not (np.isfinite(self.f).all() and np.isfinite(st.v).all()):
                 self._check_finite()

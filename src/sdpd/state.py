@@ -49,7 +49,7 @@ class Box:
 
     def wrap(self, x):
         """Wrap positions into [0, L); returns (wrapped, image shifts)."""
-        img = np.floor(x / self.L).astype(np.int64)
+        img = np.floor(x / self.L).astype(np.int32)
         img[:, self.dim:] = 0
         return x - img * self.L, img
 
@@ -71,7 +71,7 @@ class State:
     Attributes (all length N, reordered together by :meth:`permute`):
 
     ``x`` (N,3) positions [length], wrapped into the box; ``v`` (N,3) velocities
-    [length/time]; ``image`` (N,3) int64 periodic image counts (unwrapped = x + image*L);
+    [length/time]; ``image`` (N,3) int32 periodic image counts (unwrapped = x + image*L);
     ``mass`` (N,) [mass]; ``id`` (N,) int64 global ids; ``type`` (N,) int32 type indices.
     Models may register extra per-particle fields (``extra``), which are permuted as well.
     """
