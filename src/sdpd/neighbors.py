@@ -204,6 +204,7 @@ class NeighborList:
 
     def build(self, box, x):
         """Build the list for cell-sorted positions ``x`` (apply :meth:`sort_permutation` first)."""
+        self.start = self.neighbors = None  # release the old list before allocating the new one
         self._setup_grid(box)
         nc = self.nc
         cells = _cell_coords(x, box.L, nc)
