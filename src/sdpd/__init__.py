@@ -30,3 +30,6 @@ __all__ = [
     "viscous_coefficients", "VelocityVerlet", "timestep_limits", "check_timestep", "TimeStepError",
     "Simulation", "SimulationError",
 ]
+
+from .io import GSDWriter, ThermoLogger, read_state, write_state  # noqa: E402
+__all__ += ["GSDWriter", "ThermoLogger", "read_state", "write_state"]

@@ -22,7 +22,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["step_key", "pair_hash", "pair_key", "uniform3", "gaussian3", "normal3", "pair_sign", "NOISE_DISTRIBUTIONS",
+__all__ = ["step_key", "pair_hash", "pair_key", "subkey", "uniform3", "gaussian3", "normal3", "pair_sign", "NOISE_DISTRIBUTIONS",
            "sample_pair_numbers"]
 
 NOISE_DISTRIBUTIONS = {"uniform": 0, "gaussian": 1}
@@ -79,6 +79,17 @@ def pair_key(seed, step, id_i, id_j, stream):
     ``pair_hash(step_key(seed, step, stream), id_i, id_j)``.
     """
     return pair_hash(step_key(seed, step, stream), id_i, id_j)
+
+
+_SUB = np.uint64(0xD1B54A32D192ED03)
+
+
+@nb.njit(**_jit)
+def subkey(key, n):
+    """An independent key derived from a pair key (n = 1, 2, ...), for more than 3 numbers.
+
+    Distinct from the hashes that :func:`gaussian3` derives internally (key and key ^ GOLD)."""
+    return _mix(key ^ (np.uint64(n) * _SUB))
 
 
 @nb.njit(**_jit)

@@ -133,8 +133,17 @@ class Simulation:
         return self.engine.d
 
     def thermo(self) -> dict:
-        """Instantaneous thermodynamic quantities (spec Sec. 13.1; observables module)."""
+        """Instantaneous thermodynamic quantities (spec Sec. 13.1; observables module).
+
+        The pressure tensor's pair part is the virial of the force evaluation of the current
+        step (forces at v~, with this step's noise).  If that step's evaluation did not collect
+        it (no writer or logger acted), the forces are re-evaluated at the current velocities
+        into a scratch array, with the same pair noise; the dynamics is not affected.
+        """
         st = self.state
+        if self.engine.virial_step != self.step:
+            self.engine.forces(st, st.v, self.step, self.integrator.dt, self.seed,
+                               np.empty_like(self.f), want_virial=True)
         out = {"step": self.step, "time": self.time, "kT": kinetic_temperature(st)}
         out["kinetic_energy"] = st.kinetic_energy()
         mom = st.momentum()

@@ -39,6 +39,7 @@ class PairEngine:
         self.d = None
         self.aux = None
         self.virial = None  # (3, 3, 3): category (C, D, R), a, b
+        self.virial_step = None  # the step the virial belongs to
 
     # ------------------------------------------------------------------ neighbours
     def update_neighbors(self, state, carried=()):
@@ -81,4 +82,5 @@ class PairEngine:
            k.inv_h, f, vir)
         if want_virial:
             self.virial = vir.sum(axis=0).reshape(3, 3, 3)
+            self.virial_step = step
         return f

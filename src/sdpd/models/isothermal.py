@@ -35,7 +35,7 @@ import numpy as np
 
 from ..eos import EquationOfState
 from ..kernels import Kernel
-from ..noise import NOISE_DISTRIBUTIONS, normal3, _mix, _GOLD
+from ..noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from .base import PairModel
 
 __all__ = ["IsothermalSDPD", "viscous_coefficients", "isothermal_pair"]
@@ -98,7 +98,7 @@ def isothermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
             w02 = 0.0
             w12 = 0.0
             if p[_HAS_Z] > 0.0:
-                w22, w02, w12 = normal3(_mix(key ^ _GOLD), dist)
+                w22, w02, w12 = normal3(subkey(key, 1), dist)
                 w02 *= 0.7071067811865476
                 w12 *= 0.7071067811865476
             tr = (w00 + w11 + w22) * p[_INVD]

@@ -1,0 +1,136 @@
+"""GSD trajectories in the HOOMD schema (``gsd.hoomd``), readable by HOOMD-blue, OVITO, freud, ...
+
+Conventions of the written frames:
+
+* Box: HOOMD's ``configuration/box`` = [Lx, Ly, Lz, 0, 0, 0]; for a 2D state Lz = 0 and
+  ``configuration/dimensions`` = 2 (the HOOMD convention for 2D boxes).
+* Positions are shifted to HOOMD's centred box, x_hoomd = x - L/2 in [-L/2, L/2), from the
+  engine's [0, L).  Images are unchanged, so the unwrapped position is x_hoomd + image L in the
+  shifted frame.  In 2D z = 0.
+* Particles are written **sorted by global id** (the engine re-sorts them spatially), so row k
+  of every frame is the same particle; the ids are stored as the per-particle log quantity
+  ``log/particles/id`` (int64).
+* ``log/particles/density``: the SPH mass density rho_i = m_i d_i (d_i = sum_j W_ij, self term
+  included; spec Sec. 1) at the frame's step.
+* ``log/sdpd/<quantity>``: the scalar thermo quantities of :meth:`sdpd.Simulation.thermo`
+  (time, kT, P_total, ...), one float64 each, so ``gsd.hoomd.read_log`` gives time series.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+__all__ = ["GSDWriter", "make_frame", "write_gsd_frame"]
+
+
+def _open(filename, mode, precision):
+    import gsd.hoomd
+    if precision == "single":
+        return gsd.hoomd.open(filename, mode)
+    try:
+        return gsd.hoomd.open(filename, mode, precision=precision)
+    except TypeError as exc:  # gsd < 4 has no precision argument
+        raise RuntimeError(f"GSD precision={precision!r} needs gsd >= 4 ({exc})") from None
+
+
+def make_frame(sim, thermo: bool = True, precision: str = "single"):
+    """A ``gsd.hoomd.Frame`` of the simulation's current state (sorted by global id)."""
+    import gsd.hoomd
+    st = sim.state
+    order = st.sorted_by_id()
+    D = st.dim
+    L = st.box.L
+    frame = gsd.hoomd.Frame()
+    frame.configuration.step = int(sim.step)
+    frame.configuration.dimensions = D
+    frame.configuration.box = [L[0], L[1], L[2] if D == 3 else 0.0, 0.0, 0.0, 0.0]
+    shift = np.zeros(3)
+    shift[:D] = 0.5 * L[:D]
+    pos = st.x[order] - shift
+    image = st.image[order].astype(np.int32)
+    if precision == "single":
+        # x - L/2 just below L/2 can round up to L/2 in float32: wrap those to -L/2, image + 1
+        half = (0.5 * L[:D]).astype(np.float32)
+        edge = pos[:, :D].astype(np.float32) >= half
+        if edge.any():
+            pos[:, :D] = np.where(edge, pos[:, :D] - L[:D], pos[:, :D])
+            image[:, :D] += edge
+        pos = pos.astype(np.float32)
+    frame.particles.N = st.N
+    frame.particles.position = pos
+    frame.particles.velocity = st.v[order]
+    frame.particles.mass = st.mass[order]
+    frame.particles.typeid = st.type[order].astype(np.uint32)
+    frame.particles.types = list(st.type_names)
+    frame.particles.image = image
+    frame.log["particles/id"] = st.id[order]
+    d = getattr(sim, "density", None)
+    if d is not None:
+        frame.log["particles/density"] = (st.mass * d)[order]
+    if thermo:
+        for key, value in sim.thermo().items():
+            if key != "step":
+                frame.log[f"sdpd/{key}"] = np.array([value], dtype=np.float64)
+    return frame
+
+
+class GSDWriter:
+    """Append a HOOMD-schema frame to a GSD file every ``period`` steps.
+
+    Parameters
+    ----------
+    filename : str or path
+    period : int
+        Interval in steps (acts when ``sim.step % period == 0``).
+    mode : {"w", "x", "a"}
+        Overwrite (default), create only, or append to an existing trajectory.
+    precision : {"single", "double"}
+        Float precision of positions, velocities and masses (HOOMD's default is single).
+    thermo : bool
+        Also log the scalar thermo quantities as ``log/sdpd/<name>`` (default True).
+    """
+
+    def __init__(self, filename, period: int = 100, mode: str = "w", precision: str = "single",
+                 thermo: bool = True):
+        from .thermo import _period
+        if mode not in ("w", "x", "a"):
+            raise ValueError(f"GSDWriter: mode must be 'w', 'x' or 'a', got {mode!r}")
+        if precision not in ("single", "double"):
+            raise ValueError(f"GSDWriter: precision must be 'single' or 'double', got {precision!r}")
+        self.filename = os.fspath(filename)
+        self.period = _period(period, "GSDWriter")
+        self.mode, self.precision, self.thermo = mode, precision, bool(thermo)
+        self.frames = 0
+        self._file = None
+
+    def act(self, sim):
+        if self._file is None:
+            self._file = _open(self.filename, self.mode, self.precision)
+        self._file.append(make_frame(sim, self.thermo, self.precision))
+        self._file.flush()
+        self.frames += 1
+
+    def close(self):
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self):
+        return f"GSDWriter({self.filename!r}, period={self.period})"
+
+
+def write_gsd_frame(filename, sim, precision: str = "double"):
+    """Write the current state as a one-frame GSD file (double precision by default).
+
+    No ``log/sdpd/*`` scalars: the pressures need the pair virial of the current step, which the
+    engine accumulates only at steps where a writer or logger acts.
+    """
+    with _open(os.fspath(filename), "w", precision) as f:
+        f.append(make_frame(sim, thermo=False, precision=precision))

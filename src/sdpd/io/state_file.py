@@ -1,0 +1,77 @@
+"""Final-state files: an exact, pickle-free snapshot of a simulation.
+
+``write_state("final_state.npz", sim)`` stores, sorted by global id and in float64 (no
+precision lost): box lengths, positions x in [0, L), velocities, images, masses, global ids,
+type indices and type names, plus the step, the time and (when given a Simulation) the noise
+seed, the time step and the model/integrator description as JSON text.  ``read_state`` gives
+back a :class:`sdpd.State` and that metadata, so a run can be continued with
+``Simulation(state, ..., seed=meta["seed"], step=meta["step"])``.  The pair noise is keyed by
+(seed, step, ids) (spec Sec. 5.3), so the continuation draws the same random numbers as an
+uninterrupted run; it is not bit-identical to one, because the restart evaluates the first
+dissipative force with v(t) instead of the integrator's predicted velocity (spec Sec. 11.2).
+
+The archive holds only numeric and fixed-width string arrays; it is read with
+``allow_pickle=False``.  A ``.gsd`` name writes a one-frame HOOMD GSD file instead
+(:func:`sdpd.io.write_gsd_frame`, double precision).
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from ..state import Box, State
+
+__all__ = ["write_state", "read_state"]
+
+FORMAT = "sdpd-state-1"
+
+
+def write_state(filename, sim_or_state, **meta):
+    """Write a Simulation's (or a bare State's) particles to ``.npz`` (or ``.gsd``)."""
+    filename = os.fspath(filename)
+    if filename.endswith(".gsd"):
+        from .gsd_writer import write_gsd_frame
+        if isinstance(sim_or_state, State):
+            raise TypeError("write_state: a .gsd file needs a Simulation (densities, step)")
+        write_gsd_frame(filename, sim_or_state)
+        return
+    if isinstance(sim_or_state, State):
+        st, info = sim_or_state, {}
+    else:
+        sim = sim_or_state
+        st = sim.state
+        info = {"step": int(sim.step), "time": float(sim.time), "seed": int(sim.seed),
+                "dt": float(sim.integrator.dt)}
+        for name, obj in (("model", sim.model), ("integrator", sim.integrator)):
+            try:
+                info[name] = obj.to_dict()
+            except (AttributeError, NotImplementedError):
+                pass
+    info.update(meta)
+    order = st.sorted_by_id()
+    np.savez(
+        filename,
+        format=np.array(FORMAT),
+        box=np.array(st.box.lengths, dtype=np.float64),
+        x=st.x[order], v=st.v[order], image=st.image[order], mass=st.mass[order],
+        id=st.id[order], type=st.type[order],
+        type_names=np.array(st.type_names, dtype=str),
+        meta=np.array(json.dumps(info, sort_keys=True)),
+    )
+
+
+def read_state(filename):
+    """Read a file written by :func:`write_state`; returns ``(State, meta dict)``."""
+    with np.load(os.fspath(filename), allow_pickle=False) as z:
+        if "format" not in z.files or str(z["format"]) != FORMAT:
+            raise ValueError(f"read_state: {filename} is not an {FORMAT} file")
+        box = Box(z["box"].tolist())
+        st = State(box, z["x"], v=z["v"], mass=z["mass"], ids=z["id"], types=z["type"],
+                   type_names=tuple(str(t) for t in z["type_names"]))
+        # State wraps x again (a no-op for x in [0, L)); restore the stored image counts exactly
+        st.x = np.ascontiguousarray(z["x"], dtype=np.float64)
+        st.image = np.ascontiguousarray(z["image"], dtype=st.image.dtype)
+        meta = json.loads(str(z["meta"]))
+    return st, meta

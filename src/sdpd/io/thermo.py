@@ -1,0 +1,99 @@
+"""ThermoLogger: a CSV table of :meth:`sdpd.Simulation.thermo` on an interval.
+
+    sim.loggers.append(ThermoLogger("thermo.csv", period=10))
+
+One row per acting step, one column per thermo quantity (step, time, kT, kinetic_energy, px,
+py, pz, P_total, P_kinetic, P_conservative, P_dissipative, P_random, Pxy, P_eos_mean, rho_mean,
+rho_std, rho_min, rho_max; see :mod:`sdpd.observables` and spec Sec. 13.1).  Floats are written
+with ``repr`` (shortest round-trip form), so the table loses no precision.  The file is flushed
+after every row: a run that crashes keeps every row written before the crash.
+"""
+from __future__ import annotations
+
+import csv
+import os
+
+__all__ = ["ThermoLogger"]
+
+
+def _period(period, cls):
+    if isinstance(period, bool) or not isinstance(period, int) or period < 1:
+        raise ValueError(f"{cls}: period must be an integer >= 1 (steps), got {period!r}")
+    return period
+
+
+class ThermoLogger:
+    """Write ``sim.thermo()`` as CSV rows every ``period`` steps.
+
+    Parameters
+    ----------
+    filename : str or path
+        CSV file; created (or overwritten with ``mode="w"``, appended to with ``mode="a"``).
+    period : int
+        Interval in steps; the logger acts when ``sim.step % period == 0``.
+    quantities : sequence of str, optional
+        Columns to keep (default: every key of ``sim.thermo()``, in its order).  ``step`` is
+        always the first column.
+
+    Attributes
+    ----------
+    last : dict or None
+        The most recent row (useful for progress displays).
+    rows : int
+        Rows written so far.
+    """
+
+    def __init__(self, filename, period: int = 10, quantities=None, mode: str = "w"):
+        if mode not in ("w", "a", "x"):
+            raise ValueError(f"ThermoLogger: mode must be 'w', 'a' or 'x', got {mode!r}")
+        self.filename = os.fspath(filename)
+        self.period = _period(period, "ThermoLogger")
+        self.quantities = None if quantities is None else ["step"] + [q for q in quantities if q != "step"]
+        self.mode = mode
+        self.columns = None
+        self.last = None
+        self.rows = 0
+        self._file = None
+        self._writer = None
+
+    def act(self, sim):
+        row = sim.thermo()
+        if self.columns is None:
+            if self.quantities is not None:
+                missing = [q for q in self.quantities if q not in row]
+                if missing:
+                    raise KeyError(f"ThermoLogger: unknown quantities {missing}; "
+                                   f"available: {sorted(row)}")
+                self.columns = list(self.quantities)
+            else:
+                self.columns = list(row)
+            append_to_existing = self.mode == "a" and os.path.exists(self.filename) \
+                and os.path.getsize(self.filename) > 0
+            self._file = open(self.filename, self.mode, newline="")
+            self._writer = csv.writer(self._file)
+            if not append_to_existing:
+                self._writer.writerow(self.columns)
+        self._writer.writerow([_fmt(row.get(c, "")) for c in self.columns])
+        self._file.flush()
+        self.last = row
+        self.rows += 1
+
+    def close(self):
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self):
+        return f"ThermoLogger({self.filename!r}, period={self.period})"
+
+
+def _fmt(value):
+    if isinstance(value, float):
+        return repr(value)
+    return value
