@@ -52,10 +52,11 @@ class EquationOfState:
     def free_energy(self, V, m):
         """Psi(V) per particle of mass m; numerical integral -int P(m/V) dV from V0 = m/rho0."""
         from scipy.integrate import quad
-        V = np.atleast_1d(np.asarray(V, dtype=np.float64))
-        V0 = m / self.rho0
-        out = np.array([-quad(lambda u: float(self.pressure(m / u)), V0, v)[0] for v in V])
-        return out
+        V = np.asarray(V, dtype=np.float64)
+        mm = np.broadcast_to(np.asarray(m, dtype=np.float64), V.shape)
+        out = np.array([-quad(lambda u, mi=mi: float(self.pressure(mi / u)), mi / self.rho0, v)[0]
+                        for v, mi in zip(V.ravel(), mm.ravel())])
+        return out.reshape(V.shape)
 
     def to_dict(self) -> dict:
         raise NotImplementedError

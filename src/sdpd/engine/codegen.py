@@ -5,8 +5,9 @@ another compiled function (checked: every new process recompiled).  A module wri
 and imported by name is cached like any other, and its calls to the plug-ins are inlined.
 
 Generated files live in :func:`cache_dir` (``$SDPD_CACHE_DIR``, else ``$XDG_CACHE_HOME/sdpd``,
-else ``~/.cache/sdpd``), named by a hash of the template, the plug-in names, their source code
-and the package version, so editing a model produces a new module instead of a stale cache.
+else ``~/.cache/sdpd``), named by a hash of the rendered source, the package version, every
+source file of the package and the modules defining the plug-ins, so editing a model or
+anything it calls produces a new module instead of a stale cache.
 Files are written atomically (temporary file + rename), so concurrent processes are safe.
 """
 from __future__ import annotations
@@ -42,11 +43,35 @@ def cache_dir() -> str:
 
 
 def _source_of(func) -> str:
+    """Source of the whole module defining ``func`` (it may call helpers in that module)."""
     f = getattr(func, "py_func", func)
     try:
-        return inspect.getsource(f)
+        return inspect.getsource(inspect.getmodule(f))
     except (OSError, TypeError):
         return repr(f)
+
+
+_package_digest = None
+
+
+def _package_source_digest() -> bytes:
+    """Digest of every source file of the sdpd package.
+
+    A generated pass inlines plug-ins that call other compiled functions (noise, kernels); numba
+    does not notice when those change, so the generated module's name must change instead."""
+    global _package_digest
+    if _package_digest is None:
+        root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        h = hashlib.sha1()
+        for dirpath, dirnames, filenames in sorted(os.walk(root)):
+            dirnames.sort()
+            for fn in sorted(filenames):
+                if fn.endswith(".py"):
+                    with open(os.path.join(dirpath, fn), "rb") as fh:
+                        h.update(fn.encode())
+                        h.update(fh.read())
+        _package_digest = h.digest()
+    return _package_digest
 
 
 def load_generated(src: str, funcs=()) -> object:
@@ -57,6 +82,7 @@ def load_generated(src: str, funcs=()) -> object:
     h = hashlib.sha1()
     h.update(src.encode())
     h.update(__version__.encode())
+    h.update(_package_source_digest())
     for fn in funcs:
         h.update(_source_of(fn).encode())
     modname = "sdpd_generated_" + h.hexdigest()[:16]

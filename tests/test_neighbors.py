@@ -1,0 +1,145 @@
+"""Neighbour search (issue 2 item 6): the cell-list half list equals the O(N^2) brute-force pair set,
+in 2D and 3D, for box sizes that give 1, 2, 3 or many cells and slabs; it never misses a pair within
+rc while the Verlet skin criterion holds; bad boxes raise."""
+import numpy as np
+import pytest
+
+import sdpd
+from sdpd.neighbors import NeighborList, brute_force_pairs
+
+
+def _set(i, j, ids=None):
+    if ids is not None:
+        i, j = ids[i], ids[j]
+    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    return set(zip(lo.tolist(), hi.tolist()))
+
+
+def _build(box, x, rc, skin):
+    nl = NeighborList(rc, skin)
+    perm = nl.sort_permutation(box, x)
+    xs = x[perm]
+    nl.build(box, xs)
+    return nl, xs, perm
+
+
+def test_brute_force_pairs_small_case():
+    """Hand-made 2D case: a pair across the periodic x boundary, one in the interior, one just out."""
+    box = sdpd.Box([10.0, 10.0])
+    x = np.array([[0.2, 5.0, 0], [9.7, 5.0, 0], [4.0, 4.0, 0], [4.0, 4.9, 0], [7.0, 1.0, 0]])
+    i, j = brute_force_pairs(box, x, 1.0)
+    assert _set(i, j) == {(0, 1), (2, 3)}
+    i, j = brute_force_pairs(box, x, 0.5)  # |x0 - x1| = 0.5 (image), |x2 - x3| = 0.9
+    assert _set(i, j) == set()
+
+
+@pytest.mark.parametrize("lengths,rc,skin", [
+    ((7.0, 7.0, 7.0), 3.0, 0.3),       # 2.1 r_list per edge: the fewest cells allowed
+    ((9.5, 7.3, 8.0), 2.0, 0.4),       # a few cells, odd and even counts
+    ((12.0, 6.0, 7.0), 1.5, 0.0),      # no skin
+    ((20.0, 7.0, 9.0), 1.2, 0.2),      # many slabs along x
+    ((15.3, 15.3, 15.3), 1.0, 0.1),    # many cells on every axis
+])
+def test_half_list_equals_brute_force_3d(lengths, rc, skin):
+    rng = np.random.default_rng(int(sum(lengths) * 10))
+    box = sdpd.Box(lengths)
+    n = 1500
+    x = rng.uniform(0, 1, (n, 3)) * box.L
+    x[:40, 0] = rng.choice([0.0, 1e-12, box.L[0] * (1 - 1e-15)], 40)  # on the faces
+    nl, xs, perm = _build(box, x, rc, skin)
+    i, j = nl.pairs()
+    listed = list(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist()))
+    assert len(listed) == len(set(listed)) == nl.n_pairs  # every unordered pair once
+    assert not any(a == b for a, b in listed)
+    bi, bj = brute_force_pairs(box, xs, rc + skin)
+    assert set(listed) == _set(bi, bj)
+    # in terms of the original particle order: the permutation is a permutation
+    assert np.array_equal(np.sort(perm), np.arange(n))
+
+
+@pytest.mark.parametrize("lengths,rc", [((6.6, 6.6), 3.0), ((11.0, 23.0), 2.5), ((30.0, 8.0), 1.0)])
+def test_half_list_equals_brute_force_2d(lengths, rc):
+    rng = np.random.default_rng(1)
+    box = sdpd.Box(lengths)
+    x = np.zeros((900, 3))
+    x[:, :2] = rng.uniform(0, 1, (900, 2)) * box.L[:2]
+    nl, xs, _ = _build(box, x, rc, 0.1 * rc)
+    i, j = nl.pairs()
+    bi, bj = brute_force_pairs(box, xs, 1.1 * rc)
+    assert _set(i, j) == _set(bi, bj) and len(i) == len(bi)
+
+
+def test_dense_cluster_is_not_truncated():
+    """A cluster much denser than the average fills some cells with hundreds of particles: the
+    list is sized by counting, so no pair is dropped (issue 2: never silently drop a pair)."""
+    rng = np.random.default_rng(2)
+    box = sdpd.Box([12.0, 12.0, 12.0])
+    x = np.concatenate([rng.uniform(0, 12, (500, 3)), 6.0 + rng.normal(0, 0.3, (700, 3))])
+    nl, xs, _ = _build(box, x, 1.0, 0.1)
+    i, j = nl.pairs()
+    bi, bj = brute_force_pairs(box, xs, 1.1)
+    assert len(bi) > 100000
+    assert _set(i, j) == _set(bi, bj)
+
+
+def test_unsorted_positions_and_small_box_raise():
+    rng = np.random.default_rng(3)
+    box = sdpd.Box([10.0, 10.0, 10.0])
+    x = rng.uniform(0, 10, (400, 3))
+    nl = NeighborList(1.0, 0.1)
+    perm = nl.sort_permutation(box, x)
+    with pytest.raises(RuntimeError):
+        nl.build(box, x[perm][::-1].copy())
+    with pytest.raises(ValueError):
+        NeighborList(3.0, 0.5).build(sdpd.Box([6.9, 10.0, 10.0]), x)  # edge < 2 (rc + skin)
+    with pytest.raises(ValueError):
+        NeighborList(0.0, 0.1)
+    with pytest.raises(ValueError):
+        NeighborList(1.0, -0.1)
+
+
+def test_rebuild_criterion_half_skin():
+    rng = np.random.default_rng(4)
+    box = sdpd.Box([10.0, 10.0, 10.0])
+    nl, xs, _ = _build(box, rng.uniform(0, 10, (300, 3)), 1.0, 0.4)
+    assert not nl.needs_rebuild(box, xs)
+    y = xs.copy()
+    y[7, 1] += 0.19  # < skin/2
+    assert not nl.needs_rebuild(box, y)
+    y[7, 1] += 0.02  # > skin/2
+    assert nl.needs_rebuild(box, y)
+    z = xs.copy()
+    z[3, 0] = (z[3, 0] + 9.95) % 10.0  # a 0.05 move across the periodic face is a small move
+    assert not nl.needs_rebuild(box, z)
+
+
+class _CheckPairs:
+    """Logger: every pair within rc at the current positions is in the engine's list."""
+
+    period = 1
+
+    def __init__(self):
+        self.checked = 0
+
+    def act(self, sim):
+        st, nl = sim.state, sim.engine.nlist
+        i, j = nl.pairs()
+        bi, bj = brute_force_pairs(st.box, st.x, nl.rc)
+        assert _set(bi, bj, st.id) <= _set(i, j, st.id)
+        self.checked += 1
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_engine_list_never_misses_a_pair_during_a_run(dim):
+    """Hot fluid, small skin: many rebuilds; at every step the Verlet list covers all pairs < rc."""
+    if dim == 3:
+        st = sdpd.fluid_state("sc", 7, spacing=1.0, rho0=1.0, kT=2.0, seed=1)
+    else:
+        st = sdpd.fluid_state("hexagonal", (8, 5), spacing=1.0, rho0=1.0, kT=2.0, seed=1)
+    model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=2.5, dim=dim), sdpd.TaitEOS(rho0=1.0, c0=10.0),
+                                eta=0.5, kT=2.0)
+    sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=0.01), seed=3, skin=0.15, dt_policy="warn")
+    chk = _CheckPairs()
+    sim.loggers.append(chk)
+    sim.run(60)
+    assert chk.checked == 61 and sim.engine.nlist.n_builds > 5
