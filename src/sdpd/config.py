@@ -111,7 +111,7 @@ SCHEMA = {
                          choices=("refuse", "warn", "ignore")),
     },
     "neighbors": {
-        "skin": Key("float", None, "Verlet skin; default 0.1 rc", "length", minimum=0),
+        "skin": Key("float", None, "Verlet skin; default 0.05 rc", "length", minimum=0),
     },
     "output": {
         "dir": Key("str", "sdpd-output", "output folder (the CLI's --out overrides it)"),

@@ -68,8 +68,19 @@ def _counting_sort(keys, nkeys):
     return perm, start
 
 
+@nb.njit(cache=True, inline="always")
+def _wrap_cell(c, nc):
+    """c mod nc for c in [-nc, 2 nc), without an integer division."""
+    if c >= nc:
+        return c - nc
+    if c < 0:
+        return c + nc
+    return c
+
+
 @nb.njit(**_pjit)
-def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, r2max, start, out, fill):
+def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach_z, r2max, start,
+                    out, fill):
     """Count (fill=False) or write (fill=True) the half neighbour list; x is cell-sorted.
 
     Ownership (see the module docstring): particle indices are slab-major, so a pair belongs to
@@ -85,6 +96,10 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, r2max
     h0 = 0.5 * L0
     h1 = 0.5 * L1
     h2 = 0.5 * L2
+    nc0 = nc[0]
+    nc1 = nc[1]
+    nc2 = nc[2]
+    full_z = nc2 < 2 * reach_z + 1
     for i in nb.prange(n):
         cx = cell_of[i, 0]
         cy = cell_of[i, 1]
@@ -95,13 +110,30 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, r2max
         cnt = 0
         pos = start[i] if fill else 0
         for a in range(noffs[0]):
-            ccx = (cx + offs[0, a]) % nc[0]
+            ccx = _wrap_cell(cx + offs[0, a], nc0)
             for b in range(noffs[1]):
-                ccy = (cy + offs[1, b]) % nc[1]
-                for c in range(noffs[2]):
-                    ccz = (cz + offs[2, c]) % nc[2]
-                    cell = (ccx * nc[1] + ccy) * nc[2] + ccz
-                    for j in range(cell_start[cell], cell_start[cell + 1]):
+                ccy = _wrap_cell(cy + offs[1, b], nc1)
+                col = (ccx * nc1 + ccy) * nc2
+                # the z-stencil of this column is one or two contiguous runs of cells
+                if full_z:
+                    z0, z1, z2, z3 = 0, nc2, 0, 0
+                else:
+                    lo = cz - reach_z
+                    hi = cz + reach_z + 1
+                    if lo < 0:
+                        z0, z1, z2, z3 = 0, hi, lo + nc2, nc2
+                    elif hi > nc2:
+                        z0, z1, z2, z3 = lo, nc2, 0, hi - nc2
+                    else:
+                        z0, z1, z2, z3 = lo, hi, 0, 0
+                for seg in range(2):
+                    if seg == 0:
+                        j0 = cell_start[col + z0]
+                        j1 = cell_start[col + z1]
+                    else:
+                        j0 = cell_start[col + z2]
+                        j1 = cell_start[col + z3]
+                    for j in range(j0, j1):
                         d0 = xi0 - x[j, 0]
                         up = d0 > h0
                         dn = d0 < -h0
@@ -195,6 +227,7 @@ class NeighborList:
             noffs[a] = len(o)
             offs[a, : len(o)] = o
         self._offs, self._noffs = offs, noffs
+        self._reach_z = CELL_DIVISIONS if dim == 3 else 0
         if self.n_slab == 1:
             phases = [[0]]
         else:
@@ -219,14 +252,14 @@ class NeighborList:
         counts = np.empty(n, np.int64)
         r2 = self.r_list ** 2
         wrap_rule = self.n_slab >= 3
-        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs, r2,
-                        counts, counts, False)
+        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
+                        self._reach_z, r2, counts, counts, False)
         # particle i's neighbours are nbr[start[i] : start[i+1] - 1]; the last slot is scratch
         start = np.zeros(n + 1, np.int64)
         np.cumsum(counts + 1, out=start[1:])
         nbr = np.empty(int(start[-1]), np.int32)
-        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs, r2,
-                        start, nbr, True)
+        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
+                        self._reach_z, r2, start, nbr, True)
         self.start, self.neighbors = start, nbr
         self.x_build = x.copy()
         self.n_builds += 1

@@ -40,7 +40,7 @@ class Simulation:
     seed : int
         Seed of the pair noise (non-negative, < 2^63).
     skin : float, optional
-        Verlet skin [length], default 0.1 rc.
+        Verlet skin [length], default 0.05 rc.
     dt_policy : {"refuse", "warn", "ignore"}
         What to do when dt exceeds the spec Sec. 11.1 limits.
     """
