@@ -7,7 +7,8 @@
 
 Case (the deck shared/peers/lammps/sdpd3d.in): isothermal SDPD, Lucy kernel with support
 rc = 3 Delta, Tait gamma = 7, rho0 = 1, c0 = 10, eta = 1, kT = 0.01, Delta = 1, dt = 0.01, simple
-cubic lattice (square lattice in 2D), skin 0.1 rc in both codes.
+cubic lattice (square lattice in 2D). Verlet skin: each code its own default (sdpd 0.05 rc = 0.15,
+the deck 0.1 rc = 0.3).
 
 Every sdpd configuration (N, threads) runs in a fresh process with NUMBA_NUM_THREADS set; the
 process first runs a tiny box to load the compiled kernels, then builds the case, runs the
@@ -196,7 +197,7 @@ def main(argv=None):
     os.makedirs(os.path.dirname(os.path.abspath(out_path)), exist_ok=True)
     result = dict(machine=machine_info(), profile=profile, threads=args.threads,
                   case=dict(kernel="lucy", rc=3.0, eos="tait", gamma=7.0, rho0=1.0, c0=10.0, eta=1.0,
-                            kT=0.01, spacing=1.0, dt=0.01, skin="0.1 rc", lattice={"3": "sc", "2": "square"}),
+                            kT=0.01, spacing=1.0, dt=0.01, skin="sdpd default (0.05 rc); LAMMPS deck 0.1 rc", lattice={"3": "sc", "2": "square"}),
                   methods=dict(
                       us_per_particle_step="median over repeats of wall time of sim.run(steps) / (steps N)",
                       ns_per_pair="us_per_particle_step * 1000 / (pairs within rc per particle), pairs counted "

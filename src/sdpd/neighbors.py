@@ -203,8 +203,9 @@ class NeighborList:
         """Cell-major ordering of the particles (x-major, so slabs are contiguous)."""
         self._setup_grid(box)
         cells = _cell_coords(x, box.L, self.nc)
-        keys = (cells[:, 0] * self.nc[1] + cells[:, 1]) * self.nc[2] + cells[:, 2]
-        perm, _ = _counting_sort(keys.astype(np.int64), int(np.prod(self.nc)))
+        keys = (cells[:, 0] * np.int32(self.nc[1]) + cells[:, 1]) * np.int32(self.nc[2]) + cells[:, 2]
+        del cells
+        perm, _ = _counting_sort(keys, int(np.prod(self.nc)))
         return perm
 
     def _setup_grid(self, box):
@@ -216,10 +217,16 @@ class NeighborList:
                     f"NeighborList: box edge {box.L[a]:g} along axis {'xyz'[a]} is shorter than "
                     f"2 (rc + skin) = {2 * self.r_list:g}; enlarge the box or reduce rc/skin")
             nc[a] = max(1, int(box.L[a] // (self.r_list / CELL_DIVISIONS)))
+        # x-slabs no thinner than r_list, an even count (or 1), each of the same number of cells
+        # so that the two colour phases are balanced between threads
+        ns = max(1, int(box.L[0] // self.r_list))
+        if ns % 2 and ns > 1:
+            ns -= 1
+        if ns > 1:
+            nc[0] = ns * max(1, int((box.L[0] / ns) // (self.r_list / CELL_DIVISIONS)))
         self.nc = nc
-        # slabs of >= CELL_DIVISIONS cells, i.e. no thinner than r_list; an even count (or 1)
-        ns = max(1, int(nc[0]) // CELL_DIVISIONS)
-        self.n_slab = ns if ns % 2 == 0 or ns == 1 else ns - 1
+        self.n_slab = ns
+        self._cells_per_slab = int(nc[0]) // ns
         offs = np.zeros((3, 2 * CELL_DIVISIONS + 1), np.int64)
         noffs = np.zeros(3, np.int64)
         for a in range(3):
@@ -241,22 +248,24 @@ class NeighborList:
         self._setup_grid(box)
         nc = self.nc
         cells = _cell_coords(x, box.L, nc)
-        keys = (cells[:, 0] * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
-        if np.any(np.diff(keys) < 0):
+        keys = (cells[:, 0] * np.int32(nc[1]) + cells[:, 1]) * np.int32(nc[2]) + cells[:, 2]
+        if not np.all(keys[1:] >= keys[:-1]):
             raise RuntimeError("NeighborList.build: positions are not cell-sorted")
         ncell = int(np.prod(nc))
         cell_start = np.searchsorted(keys, np.arange(ncell + 1)).astype(np.int64)
-        slab_of = cells[:, 0] * self.n_slab // nc[0]
-        self.slab_start = np.searchsorted(slab_of, np.arange(self.n_slab + 1)).astype(np.int64)
+        del keys
+        slab_bounds = np.arange(self.n_slab + 1) * self._cells_per_slab
+        self.slab_start = np.searchsorted(cells[:, 0], slab_bounds).astype(np.int64)
         n = x.shape[0]
-        counts = np.empty(n, np.int64)
         r2 = self.r_list ** 2
         wrap_rule = self.n_slab >= 3
-        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
-                        self._reach_z, r2, counts, counts, False)
-        # particle i's neighbours are nbr[start[i] : start[i+1] - 1]; the last slot is scratch
+        # particle i's neighbours are nbr[start[i] : start[i+1] - 1]; the last slot is scratch.
+        # Counts go straight into start[1:] (no separate array: peak memory).
         start = np.zeros(n + 1, np.int64)
-        np.cumsum(counts + 1, out=start[1:])
+        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
+                        self._reach_z, r2, start, start[1:], False)
+        start[1:] += 1
+        np.cumsum(start, out=start)
         nbr = np.empty(int(start[-1]), np.int32)
         _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
                         self._reach_z, r2, start, nbr, True)
