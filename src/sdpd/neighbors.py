@@ -33,6 +33,7 @@ _pjit = dict(cache=True, parallel=True, fastmath=True)
 # cells are r_list / CELL_DIVISIONS wide; the stencil then reaches CELL_DIVISIONS cells each way
 # (2: 125 cells of (r/2)^3 = 15.6 r^3 of candidates per particle instead of 27 r^3)
 CELL_DIVISIONS = 2
+_F32_EPS = float(np.finfo(np.float32).eps)
 
 
 @nb.njit(cache=True)
@@ -155,16 +156,21 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach
 
 @nb.njit(cache=True, parallel=True)
 def _max_displacement2(x, x0, L, invL):
+    """max_i |x_i - x0_i|^2 (minimum image), by chunks: no per-particle temporary."""
     n = x.shape[0]
-    d2 = np.empty(n)
-    for i in nb.prange(n):
-        s = 0.0
-        for a in range(3):
-            d = x[i, a] - x0[i, a]
-            d -= L[a] * np.rint(d * invL[a])
-            s += d * d
-        d2[i] = s
-    return d2.max()
+    nchunk = 64
+    best = np.zeros(nchunk)
+    for c in nb.prange(nchunk):
+        m = 0.0
+        for i in range(c * n // nchunk, (c + 1) * n // nchunk):
+            s = 0.0
+            for a in range(3):
+                d = x[i, a] - x0[i, a]
+                d -= L[a] * np.rint(d * invL[a])
+                s += d * d
+            m = max(m, s)
+        best[c] = m
+    return best.max()
 
 
 def _offsets(nc, reach):
@@ -219,8 +225,12 @@ class NeighborList:
             nc[a] = max(1, int(box.L[a] // (self.r_list / CELL_DIVISIONS)))
         # x-slabs no thinner than r_list, an even count (or 1), each of the same number of cells
         # so that the two colour phases are balanced between threads
+        # A multiple of 4 when possible, so that each phase splits evenly over 1, 2 or 4 threads.
+        # (The slab count must not depend on the thread count: it fixes the summation order.)
         ns = max(1, int(box.L[0] // self.r_list))
-        if ns % 2 and ns > 1:
+        if ns >= 8:
+            ns -= ns % 4
+        elif ns % 2 and ns > 1:
             ns -= 1
         if ns > 1:
             nc[0] = ns * max(1, int((box.L[0] / ns) // (self.r_list / CELL_DIVISIONS)))
@@ -270,13 +280,16 @@ class NeighborList:
         _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
                         self._reach_z, r2, start, nbr, True)
         self.start, self.neighbors = start, nbr
-        self.x_build = x.copy()
+        # float32 copy (12 B/particle): its rounding, at most _F32_EPS * L per axis, is taken off
+        # the rebuild threshold, so a rebuild is never late
+        self.x_build = x.astype(np.float32)
+        self._threshold2 = max(0.5 * self.skin - 4.0 * _F32_EPS * float(box.L.max()), 0.0) ** 2
         self.n_builds += 1
 
     def needs_rebuild(self, box, x) -> bool:
         if self.x_build is None or self.x_build.shape != x.shape:
             return True
-        return _max_displacement2(x, self.x_build, box.L, 1.0 / box.L) > (0.5 * self.skin) ** 2
+        return _max_displacement2(x, self.x_build, box.L, 1.0 / box.L) > self._threshold2
 
     @property
     def n_pairs(self) -> int:

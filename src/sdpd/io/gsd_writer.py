@@ -21,6 +21,8 @@ import os
 
 import numpy as np
 
+from .base import FileOperation, check_period
+
 __all__ = ["GSDWriter", "make_frame", "write_gsd_frame"]
 
 
@@ -75,7 +77,7 @@ def make_frame(sim, thermo: bool = True, precision: str = "single"):
     return frame
 
 
-class GSDWriter:
+class GSDWriter(FileOperation):
     """Append a HOOMD-schema frame to a GSD file every ``period`` steps.
 
     Parameters
@@ -93,13 +95,12 @@ class GSDWriter:
 
     def __init__(self, filename, period: int = 100, mode: str = "w", precision: str = "single",
                  thermo: bool = True):
-        from .thermo import _period
         if mode not in ("w", "x", "a"):
             raise ValueError(f"GSDWriter: mode must be 'w', 'x' or 'a', got {mode!r}")
         if precision not in ("single", "double"):
             raise ValueError(f"GSDWriter: precision must be 'single' or 'double', got {precision!r}")
         self.filename = os.fspath(filename)
-        self.period = _period(period, "GSDWriter")
+        self.period = check_period(period, "GSDWriter")
         self.mode, self.precision, self.thermo = mode, precision, bool(thermo)
         self.frames = 0
         self._file = None
@@ -110,20 +111,6 @@ class GSDWriter:
         self._file.append(make_frame(sim, self.thermo, self.precision))
         self._file.flush()
         self.frames += 1
-
-    def close(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __repr__(self):
-        return f"GSDWriter({self.filename!r}, period={self.period})"
 
 
 def write_gsd_frame(filename, sim, precision: str = "double"):

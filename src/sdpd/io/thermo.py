@@ -13,16 +13,12 @@ from __future__ import annotations
 import csv
 import os
 
+from .base import FileOperation, check_period
+
 __all__ = ["ThermoLogger"]
 
 
-def _period(period, cls):
-    if isinstance(period, bool) or not isinstance(period, int) or period < 1:
-        raise ValueError(f"{cls}: period must be an integer >= 1 (steps), got {period!r}")
-    return period
-
-
-class ThermoLogger:
+class ThermoLogger(FileOperation):
     """Write ``sim.thermo()`` as CSV rows every ``period`` steps.
 
     Parameters
@@ -47,7 +43,7 @@ class ThermoLogger:
         if mode not in ("w", "a", "x"):
             raise ValueError(f"ThermoLogger: mode must be 'w', 'a' or 'x', got {mode!r}")
         self.filename = os.fspath(filename)
-        self.period = _period(period, "ThermoLogger")
+        self.period = check_period(period, "ThermoLogger")
         self.quantities = None if quantities is None else ["step"] + [q for q in quantities if q != "step"]
         self.mode = mode
         self.columns = None
@@ -77,20 +73,6 @@ class ThermoLogger:
         self._file.flush()
         self.last = row
         self.rows += 1
-
-    def close(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __repr__(self):
-        return f"ThermoLogger({self.filename!r}, period={self.period})"
 
 
 def _fmt(value):
