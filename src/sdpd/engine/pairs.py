@@ -36,7 +36,8 @@ class PairEngine:
         self.skin = 0.05 * rc if skin is None else float(skin)
         self.nlist = NeighborList(rc, self.skin)
         k = model.kernel
-        self._density_pass, self._force_pass, self._force_pass_virial = compile_passes(k.shape_w, k.shape_f, model.pair_function)
+        self._density_pass, self._force_pass, self._force_pass_virial = compile_passes(
+            k.shape_w, k.shape_f, model.pair_function, k.dim)
         self.d = None
         self.aux = None
         self.virial = None  # (3, 3, 3): category (C, D, R), a, b

@@ -185,3 +185,17 @@ def render_force_module(names: dict) -> str:
     head = FORCE_HEADER.format(**names)
     return (head + no_virial.replace("{NAME}", "force_pass") + "\n\n"
             + with_virial.replace("{NAME}", "force_pass_virial"))
+
+
+def specialise_dimension(src: str, dim: int) -> str:
+    """For dim == 2, replace the z separation and z relative velocity by the literal 0.0, so
+    that the compiler folds every z term of the inlined kernel and pair function away."""
+    if dim == 3:
+        return src
+    if dim != 2:
+        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+    z_sep = ("                    d2 = xi2 - x[j, 2]\n"
+             "                    d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)\n")
+    assert z_sep in src, "template changed: update specialise_dimension"
+    return (src.replace(z_sep, "                    d2 = 0.0  # 2D\n")
+               .replace("vi2 - v[j, 2]", "0.0"))
