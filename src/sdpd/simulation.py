@@ -67,6 +67,7 @@ class Simulation:
         self._vt = np.empty((state.N, 3)) if integrator.needs_vt else None
         self._inv_m = 1.0 / state.mass
         self.timings = {"steps": 0, "seconds": 0.0}
+        self._last_act = None  # the last step at which writers and loggers acted
         self._compute_forces(False, want_virial=True)
         check_timestep(integrator.dt, self.timestep_limits(), dt_policy)
 
@@ -101,7 +102,7 @@ class Simulation:
         if steps < 0:
             raise ValueError("Simulation.run: steps must be >= 0")
         st, integ = self.state, self.integrator
-        if getattr(self, "_last_act", None) != self.step:
+        if self._last_act != self.step:
             self._act(self._wants(self.step))
         t0 = time.perf_counter()
         for _ in range(steps):
