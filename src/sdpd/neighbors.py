@@ -59,14 +59,13 @@ def _counting_sort(keys, nkeys):
         counts[keys[i] + 1] += 1
     for k in range(nkeys):
         counts[k + 1] += counts[k]
-    start = counts.copy()
     perm = np.empty(n, np.int64)
     pos = counts[:-1].copy()
     for i in range(n):
         k = keys[i]
         perm[pos[k]] = i
         pos[k] += 1
-    return perm, start
+    return perm
 
 
 @nb.njit(cache=True, inline="always")
@@ -211,7 +210,7 @@ class NeighborList:
         cells = _cell_coords(x, box.L, self.nc)
         keys = (cells[:, 0] * np.int32(self.nc[1]) + cells[:, 1]) * np.int32(self.nc[2]) + cells[:, 2]
         del cells
-        perm, _ = _counting_sort(keys, int(np.prod(self.nc)))
+        perm = _counting_sort(keys, int(np.prod(self.nc)))
         return perm
 
     def _setup_grid(self, box):
@@ -237,10 +236,11 @@ class NeighborList:
         self.nc = nc
         self.n_slab = ns
         self._cells_per_slab = int(nc[0]) // ns
-        offs = np.zeros((3, 2 * CELL_DIVISIONS + 1), np.int64)
-        noffs = np.zeros(3, np.int64)
-        for a in range(3):
-            o = _offsets(int(nc[a]), CELL_DIVISIONS if a < dim else 0)
+        # x and y stencils as offset lists; z is walked as contiguous runs of cells (reach_z)
+        offs = np.zeros((2, 2 * CELL_DIVISIONS + 1), np.int64)
+        noffs = np.zeros(2, np.int64)
+        for a in range(2):
+            o = _offsets(int(nc[a]), CELL_DIVISIONS)
             noffs[a] = len(o)
             offs[a, : len(o)] = o
         self._offs, self._noffs = offs, noffs
