@@ -20,24 +20,10 @@ from sdpd.cli import main
 from sdpd.io import (GSDWriter, H5MDWriter, ThermoLogger, VTKWriter, load_checkpoint, read_state,
                      save_checkpoint)
 from sdpd.io.checkpoint import CheckpointError, read_checkpoint_info
+from _helpers import tiny_case
 
-TINY = """\
-title = "tiny restart case"
-seed = 3
-threads = 1
-[system]
-lattice = "sc"
-n = 7
-[model]
-eta = 1.0
-kT = 0.01
-[integrator]
-dt = 0.01
-steps = 20
-[output]
-thermo_period = 5
-trajectory_period = 5
-"""
+TINY = tiny_case(20, title="tiny restart case", threads=1,
+                 output={"thermo_period": 5, "trajectory_period": 5})
 
 
 def isothermal_sim(lam=0.65, noise="vector", dim=3):

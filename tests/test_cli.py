@@ -15,26 +15,12 @@ import pytest
 from sdpd.cli import main
 from sdpd.config import SCHEMA, load_case
 from sdpd.io import read_state
+from _helpers import tiny_case
 
 ROOT = Path(__file__).resolve().parents[1]
 
-TINY = """\
-title = "tiny test case"
-seed = 3
-threads = 1
-[system]
-lattice = "sc"
-n = 7
-[model]
-eta = 1.0
-kT = 0.01
-[integrator]
-dt = 0.01
-steps = 20
-[output]
-thermo_period = 5
-trajectory_period = 10
-"""
+TINY = tiny_case(20, title="tiny test case", threads=1,
+                 output={"thermo_period": 5, "trajectory_period": 10})
 
 
 def sdpd_cmd():

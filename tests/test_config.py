@@ -8,19 +8,9 @@ import sdpd
 from sdpd.cases import CASES, DEFAULT_CASE
 from sdpd.config import (SCHEMA, CaseError, build_simulation, case_to_toml, loads_case, schema_help,
                          set_override, validate_case)
+from _helpers import tiny_case
 
-TINY = """
-seed = 5
-[system]
-lattice = "sc"
-n = 7
-[model]
-eta = 1.0
-kT = 0.01
-[integrator]
-dt = 0.01
-steps = 10
-"""
+TINY = tiny_case(10, seed=5)
 
 
 def error_of(text):

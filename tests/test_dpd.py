@@ -16,6 +16,7 @@ from sdpd.analysis import Recorder, block_average
 from sdpd.experiments.common import random_fluid_state
 from sdpd.models import DPD, DPDParameters, marsh_self_diffusion, marsh_viscosity
 from sdpd.transport import measure_self_diffusion, measure_shear_viscosity
+from _helpers import pair_geometry
 
 
 def gw_sim(L, dt, seed=1, a=25.0, gamma=4.5, lam=0.5, distribution="uniform", rho=3.0):
@@ -26,15 +27,12 @@ def gw_sim(L, dt, seed=1, a=25.0, gamma=4.5, lam=0.5, distribution="uniform", rh
 
 def reference_forces(state, tab_a, tab_g, rc, kT=0.0):
     """Brute-force deterministic DPD forces (conservative + dissipative) for checking the engine."""
-    x, v, t = state.x, state.v, state.type
+    v, t = state.v, state.type
     n = state.N
     f = np.zeros((n, 3))
     for i in range(n):
-        d = state.box.minimum_image(x[i] - x)
-        r = np.sqrt((d * d).sum(1))
-        m = (r < rc) & (r > 0)
-        e = d[m] / r[m, None]
-        w = 1.0 - r[m] / rc
+        m, r, e = pair_geometry(state, i, rc)
+        w = 1.0 - r / rc
         ev = (e * (v[i] - v[m])).sum(1)
         a = tab_a[t[i], t[m]]
         g = tab_g[t[i], t[m]]

@@ -8,28 +8,24 @@ import sdpd
 from sdpd.experiments.common import random_fluid_state
 from sdpd.models import DPDParameters, ManyBodyDPD
 from sdpd.models.mdpd import mdpd_density_norm
+from _helpers import pair_geometry
 
 
 def reference_forces(state, A, B, r_d, gamma, rc):
     """Brute force: rhobar_i = sum_{j != i} w_rho, F = A w_C e + B (rhobar_i + rhobar_j) w_d e
     - gamma w_C^2 (e.v) e."""
-    x, v = state.x, state.v
+    v = state.v
     n = state.N
     norm = mdpd_density_norm(r_d, state.dim)
     rho = np.zeros(n)
     for i in range(n):
-        d = state.box.minimum_image(x[i] - x)
-        r = np.sqrt((d * d).sum(1))
-        m = (r < r_d) & (r > 0)
-        rho[i] = (norm * (1 - r[m] / r_d) ** 2).sum()
+        _, r, _ = pair_geometry(state, i, r_d)
+        rho[i] = (norm * (1 - r / r_d) ** 2).sum()
     f = np.zeros((n, 3))
     for i in range(n):
-        d = state.box.minimum_image(x[i] - x)
-        r = np.sqrt((d * d).sum(1))
-        m = (r < rc) & (r > 0)
-        e = d[m] / r[m, None]
-        wc = 1 - r[m] / rc
-        wd = np.clip(1 - r[m] / r_d, 0, None)
+        m, r, e = pair_geometry(state, i, rc)
+        wc = 1 - r / rc
+        wd = np.clip(1 - r / r_d, 0, None)
         ev = (e * (v[i] - v[m])).sum(1)
         f[i] = ((A * wc + B * (rho[i] + rho[m]) * wd - gamma * wc * wc * ev)[:, None] * e).sum(0)
     return f, rho

@@ -13,7 +13,25 @@ def check_period(period, cls):
     return period
 
 
-class FileOperation:
+class OwnsFile:
+    """Holds an open file ``self._file`` (None once closed, or before it is opened); ``close``
+    closes it once, and the object is a context manager that closes it on exit."""
+
+    _file = None
+
+    def close(self):
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class FileOperation(OwnsFile):
     """An operation that acts every ``period`` steps on an open file ``self._file``.
 
     Subclasses open the file lazily in ``act`` and set ``filename`` and ``period``; this base
@@ -21,7 +39,6 @@ class FileOperation:
 
     filename: str
     period: int
-    _file = None
 
     def describe(self) -> dict:
         """JSON description (class, file, period, options) from which a checkpoint reopens it."""
@@ -35,17 +52,6 @@ class FileOperation:
     @classmethod
     def truncate_after(cls, filename, step):
         """Remove the entries written after ``step`` (a restart from a checkpoint at ``step``)."""
-
-    def close(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     def __repr__(self):
         return f"{type(self).__name__}({self.filename!r}, period={self.period})"

@@ -16,10 +16,12 @@ from __future__ import annotations
 import datetime
 import os
 
+from .base import OwnsFile
+
 __all__ = ["RunLog"]
 
 
-class RunLog:
+class RunLog(OwnsFile):
     def __init__(self, filename, mode: str = "a"):
         if mode not in ("a", "w"):
             raise ValueError(f"RunLog: mode must be 'a' or 'w', got {mode!r}")
@@ -46,14 +48,3 @@ class RunLog:
         for line in body.rstrip("\n").splitlines():
             self._file.write(f"    {line}\n")
         self._file.flush()
-
-    def close(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()

@@ -1,0 +1,138 @@
+"""``sdpd run [CASE]`` and ``sdpd run --restart CHECKPOINT``."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+from .. import __version__
+from ..cases import CASES, DEFAULT_CASE
+from ..config import case_to_toml, schema_help, set_override, validate_case
+from .common import OUTPUTS, UserError, check_out, resolve_case, set_threads
+from .runner import run_case
+
+
+def add_parser(sub):
+    r = sub.add_parser(
+        "run", help="run a case file or a built-in case",
+        description="Run a TOML case file (or a built-in case by name; default: "
+                    f"{DEFAULT_CASE!r}). The case is validated before anything runs; the output "
+                    "folder receives:\n" + "\n".join(f"  {k:<16} {v}" for k, v in OUTPUTS.items()),
+        epilog="Case-file keys (TOML; tables in brackets, e.g. [model] eta = 1.0; units are the "
+               "case's reduced units, D = dimension):\n" + schema_help()
+               + "\n\nEvery key may be overridden on the command line with --set TABLE.KEY=VALUE "
+                 "(VALUE in TOML syntax, e.g. --set model.eta=2.0 --set system.n=[40,40,20]).",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    r.add_argument("case", nargs="?", metavar="CASE",
+                   help=f"a .toml case file or a built-in case name ({', '.join(CASES)}); "
+                        f"default {DEFAULT_CASE}")
+    r.add_argument("--out", metavar="DIR", help="output folder (default: the case's output.dir)")
+    r.add_argument("--steps", type=int, metavar="N", help="number of steps (integrator.steps)")
+    r.add_argument("--threads", type=int, metavar="N", help="numba threads, 0 = all (threads)")
+    r.add_argument("--seed", type=int, metavar="N", help="noise and velocity seed (seed)")
+    r.add_argument("--dt", type=float, metavar="DT", help="time step (integrator.dt)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override any case key, e.g. --set model.kT=0.02 (repeatable)")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace the outputs of an earlier run in the output folder")
+    r.add_argument("--dry-run", action="store_true",
+                   help="validate the case, build the simulation, print the resolved case; do not run")
+    r.add_argument("--no-progress", action="store_true",
+                   help="no progress bar; print status lines instead")
+    r.add_argument("--quiet", "-q", action="store_true", help="print only errors and the final summary")
+    r.add_argument("--restart", metavar="CHECKPOINT",
+                   help="continue the run saved in CHECKPOINT (e.g. OUT/checkpoint.h5) bit-identically, "
+                        "into the same output folder (trajectories and thermo.csv are appended to); "
+                        "runs to integrator.steps in total, or to --steps N")
+    r.add_argument("--checkpoint-period", type=int, metavar="N",
+                   help="write OUT/checkpoint.h5 every N steps (output.checkpoint_period); 0 = only "
+                        "at the end and on SIGINT/SIGTERM")
+
+
+def _restart_case(args):
+    """The resolved case stored in the checkpoint ``args.restart`` (only --steps, --threads and
+    --out may change: anything else would break the bit-identical continuation)."""
+    from ..io import CheckpointError, read_checkpoint_info
+    path = args.restart
+    if not os.path.isfile(path):
+        raise UserError(f"--restart {path}: no such checkpoint file")
+    changed = [flag for flag, v in (("CASE", args.case), ("--seed", args.seed), ("--dt", args.dt),
+                                    ("--set", args.set), ("--overwrite", args.overwrite),
+                                    ("--dry-run", args.dry_run)) if v]
+    if changed:
+        raise UserError(f"--restart continues the saved run unchanged; it cannot be combined with "
+                        f"{', '.join(changed)} (allowed: --steps, --threads, --out, "
+                        f"--checkpoint-period, --no-progress, --quiet)")
+    try:
+        info = read_checkpoint_info(path)
+    except CheckpointError as exc:
+        raise UserError(str(exc)) from None
+    data = info["meta"].get("case")
+    if not isinstance(data, dict):
+        raise UserError(f"--restart {path}: the checkpoint holds no case (written by the Python "
+                        f"API?); continue it with sdpd.io.load_checkpoint")
+    data = json.loads(json.dumps(data))
+    for table in data.values():  # 'auto' entries were stored as null
+        if isinstance(table, dict):
+            for k in [k for k, v in table.items() if v is None]:
+                del table[k]
+    for flag, key in (("steps", "integrator.steps"), ("threads", "threads"),
+                      ("checkpoint_period", "output.checkpoint_period")):
+        value = getattr(args, flag)
+        if value is not None:
+            set_override(data, f"{key}={value!r}")
+    if args.out is None:
+        data["output"]["dir"] = os.path.dirname(os.path.abspath(path))
+    else:
+        data["output"]["dir"] = args.out
+    if data["integrator"].get("steps", 0) < info["step"]:
+        raise UserError(f"--restart {path}: the checkpoint is at step {info['step']}, beyond the "
+                        f"requested total of {data['integrator']['steps']} steps (--steps N sets the total)")
+    return validate_case(data, f"checkpoint {path}"), f"checkpoint {path} (step {info['step']})"
+
+
+def command(args):
+    case, source = resolve_case(args) if args.restart is None else _restart_case(args)
+    out = case["output"]["dir"]
+    quiet = args.quiet
+    say = (lambda *a, **k: None) if quiet else print
+    if args.dry_run:
+        from ..config import build_simulation
+        set_threads(case["threads"])
+        sim = build_simulation(case)
+        sys.stdout.write(case_to_toml(case, header=f"resolved from {source} (dry run)"))
+        print(f"# ok: {sim.state.N} particles, {case['integrator']['steps']} steps", file=sys.stderr)
+        return 0
+    if quiet:
+        mode = "none"
+    elif args.no_progress or not sys.stdout.isatty():
+        mode = "lines"
+    else:
+        mode = "bar"
+    if args.checkpoint_period is not None and args.checkpoint_period < 0:
+        raise UserError(f"--checkpoint-period: expected an integer >= 0, got {args.checkpoint_period}")
+    if args.restart is None:
+        check_out(out, args.overwrite)  # fail before printing anything if the folder is taken
+    say(f"sdpd {__version__}: {source}" + (f": {case['title']}" if case.get("title") else ""))
+    s = run_case(case, out, progress=mode, say=say, overwrite=args.overwrite, restart=args.restart,
+                 source=source)
+    ft = s.get("final_thermo", {})
+    rate = s["steps_per_second"]
+    line = (f"{s['status']}: {s['steps']} steps of {s['N']} particles in {s['run_seconds']:.1f} s"
+            + (f" ({rate:.1f} steps/s, {s['us_per_particle_step']:.2f} us per particle-step)"
+               if rate else ""))
+    print(line)
+    if ft:
+        kT = case["model"]["kT"]
+        mean = s.get("mean_kT_second_half")
+        extra = f"; mean kT over the second half {mean:.5g}" if mean is not None else ""
+        pressure = f"; P = {ft['P_total']:.5g}" if "P_total" in ft else ""
+        print(f"final kT = {ft['kT']:.5g} (target {kT:g}){extra}{pressure}")
+        from ..flow_cases import has_flow
+        if "walls" in case and has_flow(case):
+            print("  (kT includes the mean flow; the peculiar kT per slab is in profile.csv)")
+    print(f"outputs in {out}/: " + ", ".join(n for n in OUTPUTS if os.path.exists(os.path.join(out, n))))
+    if s.get("signal") == "SIGTERM":
+        return 143
+    return 130 if s["status"] in ("interrupted", "aborted") else 0

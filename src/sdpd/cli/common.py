@@ -1,0 +1,108 @@
+"""What the subcommands share: the output-folder file list, ``UserError``, loading a case
+(file or built-in name, with the command-line overrides), the numba thread count, and the checks
+on the output folder.
+"""
+from __future__ import annotations
+
+import os
+
+from ..cases import CASES, DEFAULT_CASE
+from ..config import CaseError, set_override, validate_case
+
+__all__ = ["OUTPUTS", "UserError", "load_raw", "resolve_case", "set_threads", "check_out", "prepare_out"]
+
+
+OUTPUTS = {
+    "case.toml": "the resolved case (every default filled in): `sdpd run DIR/case.toml` repeats the run",
+    "thermo.csv": "thermo table every output.thermo_period steps: step, time, kT, kinetic_energy, "
+                  "px/py/pz, P_total and its kinetic/conservative/dissipative/random parts, Pxy, Pyx, "
+                  "P_eos_mean, rho_mean/std/min/max",
+    "trajectory.gsd": "HOOMD-schema GSD frames every output.trajectory_period steps (sorted by id; "
+                      "log/particles/id, log/particles/density, log/sdpd/<thermo>)",
+    "final_state.npz": "exact final state (float64, sorted by id; sdpd.io.read_state)",
+    "final_state.gsd": "the final state as a one-frame double-precision GSD file",
+    "run.json": "performance and summary: N, steps, wall time, steps/s, us per particle-step, "
+                "final thermo, mean kT over the second half",
+    "run.log": "human-readable log: resolved parameters, derived quantities, progress, "
+               "checkpoints, restarts, errors",
+    "checkpoint.h5": "checkpoint (HDF5) every output.checkpoint_period steps, at the end and on "
+                     "SIGINT/SIGTERM: `sdpd run --restart DIR/checkpoint.h5` continues bit-identically",
+    "trajectory.h5": "H5MD trajectory every output.h5md_period steps (h5py; /particles/all/..., "
+                     "/observables/...)",
+    "particles.pvd": "ParaView time index of particles_<step>.vtu, every output.vtk_period steps",
+    "last_frame.gsd": "only after a guard stopped the run: the offending state",
+    "profile.csv": "with [profile] bins > 0: time-averaged slab profile along y (rho, vx, vy, kT, "
+                   "kinetic sxy, each with a block-average error; vx_exact = the analytic profile)",
+    "wall_forces.csv": "with [walls]: force of the fluid on each wall every walls.force_period steps",
+    "temperature_profile.csv": "with [thermal] profile_bins > 0: particle temperature T_i and kinetic "
+                               "temperature per slab along x at the end of the run",
+}
+
+
+class UserError(Exception):
+    pass
+
+
+def load_raw(arg):
+    import tomllib
+    if arg is None:
+        return tomllib.loads(CASES[DEFAULT_CASE]), f"built-in case {DEFAULT_CASE!r}"
+    if os.path.isfile(arg):
+        try:
+            with open(arg, "rb") as f:
+                return tomllib.load(f), arg
+        except tomllib.TOMLDecodeError as exc:
+            raise CaseError(f"{arg}: not valid TOML: {exc}") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise CaseError(f"{arg}: cannot read the case file ({exc})") from None
+    if arg in CASES:
+        return tomllib.loads(CASES[arg]), f"built-in case {arg!r}"
+    raise UserError(f"{arg}: no such case file, and not a built-in case ({', '.join(CASES)})")
+
+
+def resolve_case(args):
+    data, source = load_raw(args.case)
+    overrides = list(args.set)
+    for flag, key in (("steps", "integrator.steps"), ("threads", "threads"), ("seed", "seed"),
+                      ("dt", "integrator.dt"), ("checkpoint_period", "output.checkpoint_period")):
+        value = getattr(args, flag)
+        if value is not None:
+            overrides.append(f"{key}={value!r}")
+    for item in overrides:
+        set_override(data, item)
+    case = validate_case(data, source)  # the file's own output.dir is checked too
+    if args.out is not None:
+        case["output"]["dir"] = args.out
+    return case, source
+
+
+def set_threads(n):
+    import numba
+    avail = numba.config.NUMBA_NUM_THREADS
+    if n > avail:
+        raise CaseError(f"threads: {n} exceeds the {avail} threads numba can use here "
+                        f"(NUMBA_NUM_THREADS); use 0 for all")
+    numba.set_num_threads(avail if n == 0 else n)
+    return numba.get_num_threads()
+
+
+def check_out(out, overwrite):
+    """The earlier outputs in ``out`` (UserError if there are some and not ``overwrite``)."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise UserError(f"output folder {out!r} exists and is not a folder")
+    present = [name for name in OUTPUTS if os.path.exists(os.path.join(out, name))]
+    if present and not overwrite:
+        raise UserError(f"output folder {out!r} already holds a run ({', '.join(present)}); "
+                        f"pass --overwrite, or choose another folder with --out DIR")
+    return present
+
+
+def prepare_out(out, overwrite):
+    present = check_out(out, overwrite)
+    os.makedirs(out, exist_ok=True)
+    for name in present:
+        os.remove(os.path.join(out, name))
+    if "particles.pvd" in present:
+        import glob
+        for path in glob.glob(os.path.join(glob.escape(out), "particles_*.vtu")):
+            os.remove(path)

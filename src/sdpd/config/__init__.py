@@ -1,0 +1,43 @@
+"""Case files: a TOML description of a run, validated against a fixed schema before anything runs.
+
+    case = load_case("case.toml")          # CaseError naming the key path on any problem
+    sim = build_simulation(case)           # State + IsothermalSDPD + VelocityVerlet + Simulation
+    text = case_to_toml(case)              # the resolved case (every default filled in)
+
+A case file is data, never code: values are TOML scalars, and the only names turned into
+objects are looked up in fixed tables (``KERNELS``, ``EOS_TYPES``, lattices).  Every key, its
+type, default, unit and allowed values is declared in ``SCHEMA`` (``schema.py``);
+``schema_help()`` prints the same table for ``sdpd run --help``.
+
+Layout (units are reduced: length, mass, time, energy = k_B T units of the user's choice)::
+
+    seed = 1                # pair-noise seed and initial-velocity seed
+    threads = 0             # 0 = all cores numba sees
+    [system]   dimension, lattice, n, spacing, rho0
+    [eos]      type = "tait" | "linear" | "ideal_gas", and that law's parameters
+    [kernel]   name, rc or rc_over_spacing
+    [model]    eta, zeta, kT, noise, distribution        (isothermal SDPD, spec Sec. 5)
+    [integrator] dt, lam, steps, dt_policy              (spec Sec. 11.1-11.2)
+    [neighbors] skin
+    [output]   dir, thermo_period, trajectory_period, final_state
+    [walls]    type = "none" | "channel", layers, velocity_lo/hi, beta_max, noise, force_period
+    [flow]     body_force, forcing, shear_rate, initial_shear    (docs/walls-and-flows.md)
+    [profile]  bins, period, start_fraction, blocks             (profile.csv along y)
+
+Where each piece lives (``sdpd/config/``)::
+
+    schema.py    CaseError, Key and the tables TOP, SCHEMA, EOS_PARAMS (add a key here)
+    validate.py  validate_case: per-key checks, then cross-checks between keys
+    toml_io.py   loads_case, load_case, set_override, case_to_toml, schema_help
+    build.py     build_simulation (the objects a validated case describes)
+"""
+from __future__ import annotations
+
+# the public names, and the helpers other modules and tests import from sdpd.config
+from .build import build_simulation
+from .schema import EOS_PARAMS, SCHEMA, TOP, CaseError, Key
+from .toml_io import _toml_value, case_to_toml, load_case, loads_case, schema_help, set_override, to_plain
+from .validate import MAX_PARTICLES, lattice_box, validate_case, wall_layers
+
+__all__ = ["CaseError", "SCHEMA", "load_case", "loads_case", "validate_case", "build_simulation",
+           "case_to_toml", "schema_help", "set_override"]

@@ -1,0 +1,80 @@
+"""Building the :class:`sdpd.Simulation` a validated case describes (state, EOS, kernel, model,
+integrator); [walls] / [flow] cases are handed to :mod:`sdpd.flow_cases`.
+"""
+from __future__ import annotations
+
+from .schema import EOS_PARAMS, CaseError
+
+__all__ = ["build_simulation"]
+
+
+def build_simulation(case: dict):
+    """Construct the :class:`sdpd.Simulation` a resolved case describes (no writers attached).
+
+    Raises :class:`CaseError` for parameter combinations the objects refuse (e.g. a box
+    shorter than 2 (rc + skin), or a dt beyond the spec Sec. 11.1 limits).
+    """
+    from ..eos import IdealGasEOS, LinearEOS, TaitEOS
+    from ..integrators import VelocityVerlet
+    from ..kernels import KERNELS
+    from ..models import IsothermalSDPD
+    from ..setup import fluid_state
+    from ..simulation import Simulation
+    from ..timestep import TimeStepError
+
+    s, e, k, m, i = (case[t] for t in ("system", "eos", "kernel", "model", "integrator"))
+    D, spacing = s["dimension"], s["spacing"]
+    rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * spacing
+    params = {name: e[name] for name in EOS_PARAMS[e["type"]]}
+    eos_cls = {"tait": TaitEOS, "linear": LinearEOS, "ideal_gas": IdealGasEOS}[e["type"]]
+    stage = "system"
+    try:
+        state = fluid_state(s["lattice"], s["n"], spacing, s["rho0"], kT=m["kT"], seed=case["seed"])
+        stage = "eos"
+        eos = eos_cls(rho0=s["rho0"], **params)
+        stage = "kernel"
+        kernel = KERNELS[k["name"]](rc=rc, dim=D)
+        stage = "model"
+        from ..flow_cases import build_flow_simulation, has_flow
+        if has_flow(case):  # [walls] / [flow]: docs/walls-and-flows.md
+            stage = "walls" if case["walls"]["type"] != "none" else "flow"
+            return build_flow_simulation(case, kernel, eos)
+        th = case.get("thermal", {"enabled": False})
+        if th["enabled"]:
+            model, integ = _thermal_model(case, kernel, eos, state)
+        else:
+            model = IsothermalSDPD(kernel, eos, eta=m["eta"], kT=m["kT"], zeta=m["zeta"], noise=m["noise"],
+                                   distribution=m["distribution"])
+            stage = "integrator"
+            integ = VelocityVerlet(dt=i["dt"], lam=i["lam"])
+        stage = "system"
+        return Simulation(state, model, integ, seed=case["seed"], skin=case["neighbors"]["skin"],
+                          dt_policy=i["dt_policy"])
+    except TimeStepError as exc:
+        msg = str(exc).split("; reduce dt")[0]
+        raise CaseError(f"integrator.dt: {msg}; reduce integrator.dt, or set integrator.dt_policy = "
+                        f"\"warn\" to run anyway") from None
+    except ValueError as exc:
+        raise CaseError(f"{stage}: {exc}") from None
+
+
+def _thermal_model(case, kernel, eos, state):
+    """ThermalSDPD + ThermalSplitting of a case's [thermal] table (docs/thermal.md)."""
+    import numpy as np
+
+    from ..integrators import ThermalSplitting
+    from ..models import ThermalSDPD
+    from ..thermodynamics import IdealGasParticle, TaitThermalParticle
+    th, m = case["thermal"], case["model"]
+    T0 = th["T0"] if th["T0"] is not None else m["kT"] / th["kB"]
+    if th["relation"] == "ideal_gas":
+        rel = IdealGasParticle(molecular_mass=th["molecular_mass"], cv=th["cv"], kB=th["kB"])
+    else:
+        rel = TaitThermalParticle(eos, cv=th["cv"], T_ref=T0, kB=th["kB"])
+    model = ThermalSDPD(kernel, rel, eta=m["eta"], kappa=th["kappa"], zeta=m["zeta"], form=th["form"],
+                        kB_corrections=th["kB_corrections"], kB_measure=th["kB_measure"],
+                        noise=th["noise"], distribution=m["distribution"], fluctuations=th["fluctuations"],
+                        initial_temperature=T0)
+    if th["T_hot"] is not None:
+        state.extra["T0"] = np.where(state.x[:, 0] < 0.5 * state.box.L[0], th["T_hot"], T0)
+    return model, ThermalSplitting(dt=case["integrator"]["dt"])

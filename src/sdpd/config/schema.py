@@ -1,0 +1,191 @@
+"""The case-file schema: every key of every table, with its type, default, unit and allowed values.
+
+Adding a key to a table is one edit here: a ``Key(...)`` entry in :data:`TOP`, :data:`SCHEMA`
+or :data:`EOS_PARAMS`.  Validation (``validate.py``), the TOML output and ``sdpd run --help``
+(``toml_io.py``) read these tables; a key that needs checks against other keys gets them in
+``validate.py``, and a key that builds something is read in ``build.py`` (or ``sdpd.flow_cases``
+for [walls], [flow], [profile]).
+"""
+from __future__ import annotations
+
+__all__ = ["CaseError", "Key", "TOP", "SCHEMA", "EOS_PARAMS"]
+
+
+class CaseError(ValueError):
+    """A problem with a case file; the message names the key path (e.g. ``model.eta``)."""
+
+
+class Key:
+    """One case-file key: kind in {"int", "float", "str", "bool", "ints"}, default, unit, doc."""
+
+    def __init__(self, kind, default, doc, unit="", choices=None, minimum=None, exclusive=False,
+                 maximum=None):
+        self.kind, self.default, self.doc, self.unit = kind, default, doc, unit
+        self.choices, self.minimum, self.exclusive, self.maximum = choices, minimum, exclusive, maximum
+
+    def describe_type(self):
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        s = {"int": "an integer", "float": "a number", "str": "a string", "bool": "true or false",
+             "ints": "an integer or a list of integers"}[self.kind]
+        lo, hi = self.minimum, self.maximum
+        if lo is not None and hi is not None:
+            s += f" in {'(' if self.exclusive else '['}{lo}, {hi}]"
+        elif lo is not None:
+            s += f" {'>' if self.exclusive else '>='} {lo}"
+        return s
+
+
+_LATTICE_DIM = {"sc": 3, "fcc": 3, "square": 2, "hexagonal": 2}
+_KERNEL_NAMES = ("lucy", "cubic", "quintic", "wendland_c2", "wendland_c4", "wendland_c6")
+_VISC = "mass/(length^(D-2) time)"
+
+TOP = {
+    "title": Key("str", "", "free text describing the case"),
+    "seed": Key("int", 1, "seed of the pair noise and of the initial velocities", minimum=0,
+                maximum=2 ** 63 - 1),
+    "threads": Key("int", 0, "numba threads; 0 = all cores available", minimum=0),
+}
+
+SCHEMA = {
+    "system": {
+        "dimension": Key("int", None, "2 or 3; default: from the lattice (3 if no lattice given)",
+                         choices=(2, 3)),
+        "lattice": Key("str", None, "initial lattice; default sc (3D) or square (2D)",
+                       choices=tuple(_LATTICE_DIM)),
+        "n": Key("ints", 20, "unit cells per axis (one number, or one per axis)", minimum=1),
+        "spacing": Key("float", 1.0, "mean particle spacing Delta; m = rho0 Delta^D", "length",
+                       minimum=0, exclusive=True),
+        "rho0": Key("float", 1.0, "reference mass density", "mass/length^D", minimum=0, exclusive=True),
+    },
+    "eos": {
+        "type": Key("str", "tait", "equation of state P(rho) (spec Sec. 4.1)",
+                    choices=("tait", "linear", "ideal_gas")),
+    },
+    "kernel": {
+        "name": Key("str", "lucy", "smoothing kernel (spec Sec. 3)", choices=_KERNEL_NAMES),
+        "rc": Key("float", None, "support radius (give rc or rc_over_spacing)", "length",
+                  minimum=0, exclusive=True),
+        "rc_over_spacing": Key("float", 3.0, "support radius in units of the spacing Delta", "",
+                               minimum=0, exclusive=True),
+    },
+    "model": {
+        "eta": Key("float", 1.0, "shear viscosity", _VISC, minimum=0),
+        "zeta": Key("float", 0.0, "bulk viscosity", _VISC, minimum=0),
+        "kT": Key("float", 0.01, "thermal energy k_B T (0 = no noise, deterministic SPH); "
+                  "also the initial Maxwell-Boltzmann temperature", "energy", minimum=0),
+        "noise": Key("str", "vector", "random-force construction: vector = (C), matrix = (A) "
+                     "(spec Sec. 5.2)", choices=("vector", "matrix")),
+        "distribution": Key("str", "uniform", "random numbers (spec Sec. 11.6)",
+                            choices=("uniform", "gaussian")),
+    },
+    "integrator": {
+        "dt": Key("float", 0.01, "time step (checked against spec Sec. 11.1)", "time",
+                  minimum=0, exclusive=True),
+        "lam": Key("float", 0.5, "Groot-Warren lambda (0.5 = velocity Verlet; spec Sec. 11.2)",
+                   minimum=0, maximum=1),
+        "steps": Key("int", 1000, "number of time steps", minimum=0),
+        "dt_policy": Key("str", "refuse", "when dt exceeds the Sec. 11.1 limits",
+                         choices=("refuse", "warn", "ignore")),
+    },
+    "neighbors": {
+        "skin": Key("float", None, "Verlet skin; default 0.05 rc", "length", minimum=0),
+    },
+    "thermal": {
+        "enabled": Key("bool", False, "non-isothermal SDPD (spec Secs. 6-7; docs/thermal.md) instead "
+                       "of isothermal; [model] eta, zeta, distribution apply, [model] kT sets the initial "
+                       "velocities"),
+        "form": Key("str", "energy", "evolved thermal variable: internal energy or entropy",
+                    choices=("energy", "entropy")),
+        "relation": Key("str", "tait_thermal", "fundamental relation of a particle (spec Sec. 4.2): "
+                        "tait_thermal = the [eos] liquid + C T; ideal_gas ignores [eos]",
+                        choices=("tait_thermal", "ideal_gas")),
+        "cv": Key("float", 100.0, "tait_thermal: heat capacity per unit mass (C = cv m); ideal_gas: "
+                  "per molecule in units of kB", "energy/(temperature mass) or kB", minimum=0,
+                  exclusive=True),
+        "molecular_mass": Key("float", 0.01, "ideal_gas: molecular mass m_mol (N_m = m/m_mol)", "mass",
+                              minimum=0, exclusive=True),
+        "kappa": Key("float", 1.0, "thermal conductivity", "energy/(length^(D-2) time temperature)",
+                     minimum=0),
+        "kB": Key("float", 1.0, "Boltzmann constant (temperatures in energy units when 1)",
+                  "energy/temperature", minimum=0, exclusive=True),
+        "kB_corrections": Key("bool", True, "include the O(kB/C) terms (spec Sec. 6.3)"),
+        "kB_measure": Key("str", "ER", "equilibrium-measure convention (spec Sec. 7.1)",
+                          choices=("ER", "energy")),
+        "noise": Key("str", "vector", "random force: vector = spec Sec. 5.2 (C), review = review "
+                     "Eqs. (3)-(5)", choices=("vector", "review")),
+        "fluctuations": Key("bool", True, "false: deterministic limit kB -> 0 (no noise, no kB terms)"),
+        "T0": Key("float", None, "initial particle temperature; default model.kT / kB", "temperature",
+                  minimum=0, exclusive=True),
+        "T_hot": Key("float", None, "if set, particles with x < L_x/2 start at T_hot (a temperature "
+                     "step; the rest at T0)", "temperature", minimum=0, exclusive=True),
+        "profile_bins": Key("int", 0, "bins of the temperature profile along x written to "
+                            "temperature_profile.csv at the end; 0 = none", minimum=0),
+    },
+    "walls": {
+        "type": Key("str", "none", "frozen-particle walls (spec Sec. 12; docs/walls-and-flows.md): channel "
+                    "= two planar walls normal to y; system.n then counts the fluid cells and the wall "
+                    "layers are added on both sides", choices=("none", "channel")),
+        "layers": Key("int", None, "wall layers per wall; default ceil(rc/spacing) (thickness >= rc)",
+                      minimum=1),
+        "velocity_lo": Key("float", 0.0, "x velocity of the lower wall", "length/time"),
+        "velocity_hi": Key("float", 0.0, "x velocity of the upper wall (Couette flow)", "length/time"),
+        "beta_max": Key("float", 8.0, "cap of the Morris no-slip factor beta = 1 + d_wall/d_fluid",
+                        minimum=1),
+        "noise": Key("str", "fdt", "random force on fluid-wall pairs: fdt = scaled by sqrt(beta) "
+                     "(fluctuation-dissipation with the wall as a reservoir), none = friction only",
+                     choices=("fdt", "none")),
+        "force_period": Key("int", 10, "steps between rows of wall_forces.csv (force of the fluid on "
+                            "each wall); 0 = none", minimum=0),
+    },
+    "flow": {
+        "body_force": Key("float", 0.0, "acceleration g along x on the fluid (force per unit mass; "
+                          "spec Sec. 13.6)", "length/time^2"),
+        "forcing": Key("str", "uniform", "uniform = g everywhere; reverse_poiseuille = +g for y < L_y/2, "
+                       "-g above (spec Sec. 13.7, periodic box without walls)",
+                       choices=("uniform", "reverse_poiseuille")),
+        "shear_rate": Key("float", 0.0, "Lees-Edwards shear rate du_x/dy of the periodic box (spec "
+                          "Sec. 12); 0 = ordinary periodic box", "1/time"),
+        "initial_shear": Key("bool", True, "with shear_rate: start from u_x = shear_rate (y - L_y/2)"),
+    },
+    "profile": {
+        "bins": Key("int", 0, "slabs along y of the profile written to profile.csv at the end "
+                    "(density, velocity, temperature, kinetic stress, errors; vx_exact where the "
+                    "flow has an analytic profile); 0 = none", minimum=0),
+        "period": Key("int", 10, "steps between profile samples", minimum=1),
+        "start_fraction": Key("float", 0.5, "samples from this fraction of the run on (the "
+                              "start-up transient is left out)", minimum=0, maximum=1),
+        "blocks": Key("int", 10, "blocks of samples for the error bars", minimum=2),
+    },
+    "output": {
+        "dir": Key("str", "sdpd-output", "output folder (the CLI's --out overrides it)"),
+        "thermo_period": Key("int", 10, "steps between rows of thermo.csv; 0 = none", minimum=0),
+        "trajectory_period": Key("int", 100, "steps between frames of trajectory.gsd; 0 = none",
+                                 minimum=0),
+        "final_state": Key("bool", True, "write final_state.npz and final_state.gsd"),
+        "h5md_period": Key("int", 0, "steps between frames of trajectory.h5 (H5MD); 0 = none",
+                           minimum=0),
+        "vtk_period": Key("int", 0, "steps between particles_<step>.vtu frames (ParaView; index "
+                          "particles.pvd); 0 = none", minimum=0),
+        "checkpoint_period": Key("int", 0, "steps between checkpoints (checkpoint.h5; one is "
+                                 "always written at the end and on SIGINT/SIGTERM); 0 = none",
+                                 minimum=0),
+    },
+}
+
+EOS_PARAMS = {
+    "tait": {
+        "c0": Key("float", 10.0, "sound speed at rho0", "length/time", minimum=0, exclusive=True),
+        "gamma": Key("float", 7.0, "Tait exponent", minimum=0, exclusive=True),
+        "background_pressure": Key("float", 0.0, "background pressure P_b", "pressure"),
+    },
+    "linear": {
+        "c": Key("float", 10.0, "sound speed", "length/time", minimum=0, exclusive=True),
+        "background_pressure": Key("float", 0.0, "background pressure P_b", "pressure"),
+    },
+    "ideal_gas": {
+        "kT0": Key("float", 1.0, "k_B T0 of the isotherm P = (rho/m_mol) k_B T0", "energy",
+                   minimum=0, exclusive=True),
+        "molecular_mass": Key("float", 1.0, "molecular mass m_mol", "mass", minimum=0, exclusive=True),
+    },
+}

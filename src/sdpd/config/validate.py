@@ -1,0 +1,279 @@
+"""Validation of a parsed case: per-key type and range checks against the schema, then the
+cross-checks between keys (lattice and dimension, kernel support against spacing and box, walls and
+flows, thermal relation); every problem becomes one :class:`CaseError` line naming the key path.
+"""
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+
+from .schema import _LATTICE_DIM, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
+
+__all__ = ["validate_case", "wall_layers", "lattice_box", "MAX_PARTICLES"]
+
+
+def _type_name(value):
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "an array", dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _check_value(path, key: Key, value):
+    """Return the converted value or raise CaseError naming ``path``."""
+    want = key.describe_type()
+    bad = CaseError(f"{path}: expected {want}, got {_type_name(value)} {value!r}")
+    kind = key.kind
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise bad
+        return value
+    if kind == "str":
+        if not isinstance(value, str):
+            raise bad
+        if key.choices and value not in key.choices:
+            close = difflib.get_close_matches(value, key.choices, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise CaseError(f"{path}: {value!r} is not allowed{hint}; expected {want}")
+        return value
+    if kind == "ints":
+        items = value if isinstance(value, list) else [value]
+        if not items or not all(isinstance(v, int) and not isinstance(v, bool) for v in items):
+            raise bad
+        for v in items:
+            _range(path, key, v, want)
+        return value if isinstance(value, list) else int(value)
+    if kind == "int":
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise bad
+        if key.choices and value not in key.choices:
+            raise CaseError(f"{path}: {value!r} is not allowed; expected {want}")
+        _range(path, key, value, want)
+        return value
+    # float
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise bad
+    value = float(value)
+    if not math.isfinite(value):
+        raise CaseError(f"{path}: expected a finite number, got {value!r}")
+    _range(path, key, value, want)
+    return value
+
+
+def _range(path, key, v, want):
+    lo, hi = key.minimum, key.maximum
+    if lo is not None and (v <= lo if key.exclusive else v < lo):
+        raise CaseError(f"{path}: {v!r} is out of range; expected {want}")
+    if hi is not None and v > hi:
+        raise CaseError(f"{path}: {v!r} is out of range; expected {want}")
+
+
+def _unknown(path, name, allowed):
+    full = f"{path}.{name}" if path else name
+    close = difflib.get_close_matches(name, list(allowed), n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    where = f"[{path}]" if path else "the top level"
+    return CaseError(f"{full}: unknown key{hint}; allowed in {where}: {', '.join(allowed)}")
+
+
+def _table(path, given, keys, errors):
+    """Validate one table; returns the resolved table (defaults filled, None kept for 'auto')."""
+    out = {}
+    for name, value in given.items():
+        if name not in keys:
+            errors.append(_unknown(path, name, keys))
+            continue
+        try:
+            out[name] = _check_value(f"{path}.{name}", keys[name], value)
+        except CaseError as exc:
+            errors.append(exc)
+    for name, key in keys.items():
+        out.setdefault(name, copy.copy(key.default))
+    return out
+
+
+def validate_case(data: dict, source: str = "case") -> dict:
+    """Validate a parsed case (a dict as tomllib gives it); return the resolved case.
+
+    Raises :class:`CaseError` whose message has one line per problem, each naming the key path.
+    """
+    if not isinstance(data, dict):
+        raise CaseError(f"{source}: a case must be a table of keys")
+    errors: list[CaseError] = []
+    case: dict = {}
+    for name, value in data.items():
+        if name in TOP:
+            try:
+                case[name] = _check_value(name, TOP[name], value)
+            except CaseError as exc:
+                errors.append(exc)
+        elif name in SCHEMA:
+            if not isinstance(value, dict):
+                errors.append(CaseError(f"{name}: expected a table [{name}], "
+                                        f"got {_type_name(value)} {value!r}"))
+        else:
+            errors.append(_unknown("", name, list(TOP) + [f"[{t}]" for t in SCHEMA]))
+    for name, key in TOP.items():
+        case.setdefault(name, key.default)
+    for table, keys in SCHEMA.items():
+        given = data.get(table, {})
+        given = given if isinstance(given, dict) else {}
+        if table == "eos":
+            etype = given.get("type", "tait")
+            if isinstance(etype, str) and etype in EOS_PARAMS:
+                params = EOS_PARAMS[etype]
+            else:  # the type itself is reported; accept any law's parameters meanwhile
+                params = {n: kk for p in EOS_PARAMS.values() for n, kk in p.items()}
+            keys = {**keys, **params}
+        case[table] = _table(table, given, keys, errors)
+        if table == "kernel" and "rc" in given:
+            if "rc_over_spacing" in given:
+                errors.append(CaseError("kernel.rc: give kernel.rc or kernel.rc_over_spacing, not both"))
+            case["kernel"]["rc_over_spacing"] = None
+    if not errors:
+        _cross_checks(case, errors)
+    if errors:
+        raise CaseError("\n".join(f"{source}: {e}" for e in errors))
+    return case
+
+
+def _cross_checks(case, errors):
+    s, k = case["system"], case["kernel"]
+    if s["lattice"] is None:
+        s["lattice"] = "square" if s["dimension"] == 2 else "sc"
+    lat_dim = _LATTICE_DIM[s["lattice"]]
+    if s["dimension"] is None:
+        s["dimension"] = lat_dim
+    elif s["dimension"] != lat_dim:
+        errors.append(CaseError(f"system.lattice: {s['lattice']!r} is {lat_dim}D but system.dimension = "
+                                f"{s['dimension']}; {s['dimension']}D lattices: "
+                                + ", ".join(n for n, d in _LATTICE_DIM.items() if d == s["dimension"])))
+    if isinstance(s["n"], list) and len(s["n"]) != lat_dim:
+        errors.append(CaseError(f"system.n: give one cell count or {lat_dim} (one per axis), "
+                                f"got {len(s['n'])}"))
+    m = case["model"]
+    D = s["dimension"]
+    th = case.get("thermal", {})
+    if th.get("enabled") and th.get("relation") == "tait_thermal" and case["eos"]["type"] == "ideal_gas":
+        errors.append(CaseError("thermal.relation: tait_thermal needs a liquid [eos] (tait or linear), "
+                                "got eos.type = \"ideal_gas\"; use thermal.relation = \"ideal_gas\""))
+    if th.get("enabled") and th.get("T0") is None and m["kT"] <= 0:
+        errors.append(CaseError("thermal.T0: give the initial temperature (model.kT = 0 cannot set it)"))
+    _physical_checks(case, errors, lat_dim)
+    _flow_checks(case, errors)
+    if m["zeta"] > (D + 2) * m["eta"] / D:
+        errors.append(CaseError(f"model.zeta: {m['zeta']:g} exceeds (D+2) eta / D = "
+                                f"{(D + 2) * m['eta'] / D:g}; the friction coefficient a = (D+2) eta/D "
+                                f"- zeta would be negative (spec Sec. 5.1)"))
+
+
+def wall_layers(case) -> int:
+    """walls.layers, or its default ceil(rc / spacing) (a wall at least rc thick)."""
+    s, k, w = case["system"], case["kernel"], case["walls"]
+    if w.get("layers") is not None:
+        return w["layers"]
+    rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * s["spacing"]
+    return int(math.ceil(rc / s["spacing"] - 1e-9))
+
+
+def _flow_checks(case, errors):
+    """[walls], [flow], [profile] against the rest of the case (docs/walls-and-flows.md)."""
+    s, k, w, fl = case["system"], case["kernel"], case.get("walls"), case.get("flow")
+    if w is None or fl is None:
+        return
+    thermal = case.get("thermal", {}).get("enabled", False)
+    walls = w["type"] != "none"
+    rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * s["spacing"]
+    if walls:
+        if s["lattice"] not in ("square", "sc"):
+            errors.append(CaseError(f"walls.type: a channel is built on a square (2D) or sc (3D) lattice, "
+                                    f"got system.lattice = {s['lattice']!r}"))
+        if thermal:
+            errors.append(CaseError("walls.type: walls are implemented for isothermal SDPD only; "
+                                    "set thermal.enabled = false"))
+        if wall_layers(case) * s["spacing"] < rc * (1 - 1e-12):
+            errors.append(CaseError(f"walls.layers: {w['layers']} layers of {s['spacing']:g} are thinner "
+                                    f"than rc = {rc:g}; the fluid next to a wall would miss neighbours"))
+        if fl["shear_rate"] != 0.0:
+            errors.append(CaseError("flow.shear_rate: Lees-Edwards shear needs a periodic box without "
+                                    "walls; with walls, move one (walls.velocity_hi) for Couette flow"))
+        if fl["forcing"] == "reverse_poiseuille":
+            errors.append(CaseError("flow.forcing: reverse_poiseuille is the periodic flow without walls "
+                                    "(spec Sec. 13.7); use \"uniform\" in a channel"))
+    else:
+        for key in ("velocity_lo", "velocity_hi"):
+            if w[key] != 0.0:
+                errors.append(CaseError(f"walls.{key}: a wall velocity needs walls.type = \"channel\""))
+    if thermal and (fl["body_force"] != 0.0 or fl["shear_rate"] != 0.0):
+        errors.append(CaseError("flow: body forces and Lees-Edwards shear are implemented for "
+                                "isothermal SDPD only; set thermal.enabled = false"))
+    if fl["shear_rate"] != 0.0 and fl["body_force"] != 0.0:
+        errors.append(CaseError("flow.body_force: combine a body force with walls or alone, not with "
+                                "flow.shear_rate"))
+    if fl["shear_rate"] != 0.0 and isinstance(s["n"], (int, list)):
+        N, L = lattice_box(s["lattice"], s["n"], s["spacing"])
+        skin = case["neighbors"]["skin"]
+        need = 3.0 * (rc + (0.05 * rc if skin is None else skin))
+        if min(L[0], L[1]) < need:
+            errors.append(CaseError(f"flow.shear_rate: the Lees-Edwards neighbour list needs L_x, L_y >= "
+                                    f"3 (rc + skin) = {need:g}, got {L[0]:g} x {L[1]:g}; use more cells "
+                                    f"(system.n)"))
+
+
+_SITES = {"sc": 1, "square": 1, "hexagonal": 2, "fcc": 4}
+MAX_PARTICLES = 2 ** 31 - 1  # the neighbour list stores int32 particle indices
+
+
+def lattice_box(kind, n, spacing):
+    """(number of particles, box edge lengths) of ``sdpd.setup.lattice(kind, n, spacing)``,
+    computed without building the lattice."""
+    D = _LATTICE_DIM[kind]
+    cells = [int(n)] * D if not isinstance(n, list) else [int(k) for k in n]
+    if kind in ("sc", "square"):
+        a, shape = spacing, [1.0] * D
+    elif kind == "hexagonal":
+        a, shape = spacing * math.sqrt(2.0 / math.sqrt(3.0)), [1.0, math.sqrt(3.0)]
+    else:
+        a, shape = spacing * 4.0 ** (1.0 / 3.0), [1.0] * 3
+    N = _SITES[kind] * math.prod(cells)
+    return N, [c * a * f for c, f in zip(cells, shape)]
+
+
+def _physical_checks(case, errors, lat_dim):
+    """Physically inconsistent combinations, one CaseError each (run after the per-key checks)."""
+    from ..kernels import KERNELS
+    s, k = case["system"], case["kernel"]
+    D, spacing = s["dimension"], s["spacing"]
+    kcls = KERNELS[k["name"]]
+    dims = sorted(getattr(kcls, "norm", {2: 0, 3: 0}))
+    if D not in dims:
+        errors.append(CaseError(f"kernel.name: the {k['name']!r} kernel is normalised in "
+                                f"{', '.join(map(str, dims))}D only, but system.dimension = {D}"))
+    rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * spacing
+    key = "kernel.rc" if k["rc"] is not None else "kernel.rc_over_spacing"
+    if rc <= spacing:
+        errors.append(CaseError(f"{key}: the support radius rc = {rc:g} is not larger than the "
+                                f"particle spacing system.spacing = {spacing:g}; a particle would "
+                                f"have (almost) no neighbours. Use rc > spacing (typically 2-4 "
+                                f"spacings, e.g. kernel.rc_over_spacing = 3)"))
+    if isinstance(s["n"], list) and len(s["n"]) != lat_dim:
+        return  # reported by the caller
+    N, L = lattice_box(s["lattice"], s["n"], spacing)
+    if N < 2:
+        errors.append(CaseError(f"system.n: the lattice has {N} particle; at least 2 are needed"))
+    if N > MAX_PARTICLES:
+        errors.append(CaseError(f"system.n: {N} particles exceed the {MAX_PARTICLES} this version "
+                                f"can index (int32 neighbour indices)"))
+    skin = case["neighbors"]["skin"]
+    skin = 0.05 * rc if skin is None else skin
+    cells = s["n"] if isinstance(s["n"], list) else [s["n"]] * lat_dim
+    for a, (edge, c) in enumerate(zip(L, cells)):
+        if edge < 2.0 * (rc + skin) and rc > spacing:
+            need = math.ceil(2.0 * (rc + skin) / (edge / c))
+            errors.append(CaseError(f"system.n: the box edge along {'xyz'[a]} is {edge:g}, shorter "
+                                    f"than 2 (rc + skin) = {2 * (rc + skin):g} (the minimum image "
+                                    f"needs it); use at least {need} cells along {'xyz'[a]}, or a "
+                                    f"smaller kernel.rc"))
+            break
+    out = case["output"]
+    if not str(out["dir"]).strip():
+        errors.append(CaseError("output.dir: the output folder must not be empty"))
