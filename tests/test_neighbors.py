@@ -15,8 +15,9 @@ def _set(i, j, ids=None):
     return set(zip(lo.tolist(), hi.tolist()))
 
 
-def _build(box, x, rc, skin):
+def _build(box, x, rc, skin, div=None, div_z=None):
     nl = NeighborList(rc, skin)
+    nl.cell_divisions, nl.z_divisions = div, div_z
     perm = nl.sort_permutation(box, x)
     xs = x[perm]
     nl.build(box, xs)
@@ -40,13 +41,14 @@ def test_brute_force_pairs_small_case():
     ((20.0, 7.0, 9.0), 1.2, 0.2),      # many slabs along x
     ((15.3, 15.3, 15.3), 1.0, 0.1),    # many cells on every axis
 ])
-def test_half_list_equals_brute_force_3d(lengths, rc, skin):
+@pytest.mark.parametrize("div, div_z", [(None, None), (1, 1), (1, 3), (2, 2), (2, 5)])
+def test_half_list_equals_brute_force_3d(lengths, rc, skin, div, div_z):
     rng = np.random.default_rng(int(sum(lengths) * 10))
     box = sdpd.Box(lengths)
     n = 1500
     x = rng.uniform(0, 1, (n, 3)) * box.L
     x[:40, 0] = rng.choice([0.0, 1e-12, box.L[0] * (1 - 1e-15)], 40)  # on the faces
-    nl, xs, perm = _build(box, x, rc, skin)
+    nl, xs, perm = _build(box, x, rc, skin, div, div_z)
     i, j = nl.pairs()
     listed = list(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist()))
     assert len(listed) == len(set(listed)) == nl.n_pairs  # every unordered pair once
@@ -58,12 +60,13 @@ def test_half_list_equals_brute_force_3d(lengths, rc, skin):
 
 
 @pytest.mark.parametrize("lengths,rc", [((6.6, 6.6), 3.0), ((11.0, 23.0), 2.5), ((30.0, 8.0), 1.0)])
-def test_half_list_equals_brute_force_2d(lengths, rc):
+@pytest.mark.parametrize("div", [1, 2])
+def test_half_list_equals_brute_force_2d(lengths, rc, div):
     rng = np.random.default_rng(1)
     box = sdpd.Box(lengths)
     x = np.zeros((900, 3))
     x[:, :2] = rng.uniform(0, 1, (900, 2)) * box.L[:2]
-    nl, xs, _ = _build(box, x, rc, 0.1 * rc)
+    nl, xs, _ = _build(box, x, rc, 0.1 * rc, div)
     i, j = nl.pairs()
     bi, bj = brute_force_pairs(box, xs, 1.1 * rc)
     assert _set(i, j) == _set(bi, bj) and len(i) == len(bi)
@@ -98,19 +101,63 @@ def test_unsorted_positions_and_small_box_raise():
         NeighborList(1.0, -0.1)
 
 
-def test_rebuild_criterion_half_skin():
+def test_rebuild_criterion_two_largest_displacements():
+    """The list is complete while the two largest displacements sum to less than the skin: one
+    particle may move almost the whole skin if nobody else moves; two moving ones share it."""
     rng = np.random.default_rng(4)
     box = sdpd.Box([10.0, 10.0, 10.0])
     nl, xs, _ = _build(box, rng.uniform(0, 10, (300, 3)), 1.0, 0.4)
     assert not nl.needs_rebuild(box, xs)
     y = xs.copy()
-    y[7, 1] += 0.19  # < skin/2
+    y[7, 1] += 0.39  # alone: < skin
     assert not nl.needs_rebuild(box, y)
-    y[7, 1] += 0.02  # > skin/2
+    y[7, 1] += 0.02  # > skin
+    assert nl.needs_rebuild(box, y)
+    y = xs.copy()
+    y[7, 1] += 0.19
+    y[11, 2] -= 0.19  # 0.19 + 0.19 < skin
+    y[12, 0] += 0.1  # a third, smaller move does not count
+    assert not nl.needs_rebuild(box, y)
+    y[11, 2] -= 0.03  # 0.19 + 0.22 > skin
     assert nl.needs_rebuild(box, y)
     z = xs.copy()
     z[3, 0] = (z[3, 0] + 9.95) % 10.0  # a 0.05 move across the periodic face is a small move
     assert not nl.needs_rebuild(box, z)
+
+
+def test_two_largest_in_one_chunk_and_across_chunks():
+    """The displacement reduction keeps the top two of each chunk: the two largest are found
+    whether they sit in the same chunk or not."""
+    from sdpd.neighbors import _two_largest_displacements2
+    box = sdpd.Box([10.0, 10.0, 10.0])
+    x0 = np.full((1000, 3), 5.0)
+    for a, b in ((3, 4), (3, 900), (999, 0)):
+        x = x0.copy()
+        x[a, 0] += 0.3
+        x[b, 1] += 0.2
+        m1, m2 = _two_largest_displacements2(x, x0, box.L, 1.0 / box.L)
+        assert np.isclose(m1, 0.09) and np.isclose(m2, 0.04)
+
+
+def test_one_pass_build_equals_count_and_fill():
+    """The padded one-pass build (capacity from the last build, overflow retry) gives exactly
+    the list of the two-pass count-and-fill build, on a uniform and on a clustered system."""
+    rng = np.random.default_rng(8)
+    box = sdpd.Box([12.0, 12.0, 12.0])
+    for x in (rng.uniform(0, 12, (3000, 3)),
+              np.concatenate([rng.uniform(0, 12, (500, 3)), 6.0 + rng.normal(0, 0.3, (700, 3)) % 12])):
+        nl, xs, _ = _build(box, x, 1.0, 0.2)
+        nl.max_count = 1  # force an overflow of the one-pass regions, then the retry path
+        nl.build(box, xs)
+        ref = NeighborList(1.0, 0.2)
+        ref.MAX_PAD_BYTES = 0  # two passes only
+        ref.build(box, xs)
+        i, j = nl.pairs()
+        ri, rj = ref.pairs()
+        assert np.array_equal(nl.start, ref.start) and np.array_equal(i, ri) and np.array_equal(j, rj)
+        nl.build(box, xs)  # capacity now from the last build: the one-pass path
+        i, j = nl.pairs()
+        assert np.array_equal(i, ri) and np.array_equal(j, rj)
 
 
 class _CheckPairs:

@@ -12,10 +12,15 @@ Design (measured in ``shared/perf-notes.md``):
   Slab ``s`` therefore only writes to particles of slabs ``s`` and ``s+1``, so all even slabs can
   run concurrently, then all odd slabs: no atomics, and a fixed summation order whatever the
   number of threads.  ``n_slab`` is made even (or 1) so that the colouring closes periodically.
-* Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32), sized by a counting pass,
-  so the list can never overflow and never drops a pair.  Particle i's partners are
-  ``neighbors[start[i] : start[i+1] - 1]`` (one scratch slot per particle lets the build run
-  branch-free).  Memory is O(N * neighbours).
+* Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32).  The build is one pass over
+  the candidates into per-particle regions sized from the previous build's longest list; an
+  overflow is detected and the pass repeated with regions that fit (count, then fill), so the
+  list never drops a pair.  Particle i's partners are ``neighbors[start[i] : start[i+1] - 1]``
+  (one scratch slot per particle).  Memory is O(N * neighbours).
+* Only half the stencil's candidates are examined: cells are index-ordered, so a contiguous run
+  of candidates is cut to the partners that the ownership rule gives to i.
+* Rebuild trigger: the list is complete while the two largest displacements since the build sum
+  to less than the skin (no pair distance can have shrunk by more).
 
 Ghost particles (a later MPI decomposition) enter as extra rows with their own global ids; the
 pair noise is keyed by global ids, so pairs that straddle a domain draw identical numbers on
@@ -30,9 +35,13 @@ __all__ = ["NeighborList", "brute_force_pairs"]
 
 _pjit = dict(cache=True, parallel=True, fastmath=True)
 
-# cells are r_list / CELL_DIVISIONS wide; the stencil then reaches CELL_DIVISIONS cells each way
-# (2: 125 cells of (r/2)^3 = 15.6 r^3 of candidates per particle instead of 27 r^3)
+# Cells are r_list / divisions wide; the stencil then reaches `divisions` cells each way.  Two
+# divisions (125 cells of (r/2)^3 = 15.6 r^3 of candidates per particle instead of 27 r^3) pay
+# when a cell of (r/2)^d holds a few particles (SDPD's resolved kernels); with fewer (DPD, short
+# lists) the per-cell overhead dominates and one division is faster (measured: DPD rho = 3,
+# r_list = 1: 0.19 vs 0.46 us per particle per build on one thread).
 CELL_DIVISIONS = 2
+MIN_PER_FINE_CELL = 2.5
 _F32_EPS = float(np.finfo(np.float32).eps)
 
 
@@ -79,15 +88,27 @@ def _wrap_cell(c, nc):
 
 
 @nb.njit(**_pjit)
-def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach_z, r2max, start,
-                    out, fill):
-    """Count (fill=False) or write (fill=True) the half neighbour list; x is cell-sorted.
+def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach_z, r2max, slot,
+                    out, count):
+    """Write the half neighbour list of cell-sorted ``x`` in one pass over the candidates.
 
-    Ownership (see the module docstring): particle indices are slab-major, so a pair belongs to
-    the lower index, except across the periodic x boundary (``wrap_rule``: n_slab >= 3) where it
-    belongs to the higher one (slab n_slab - 1 precedes slab 0).  Branch-free: the candidate test
-    is unpredictable, so it is turned into arithmetic; the fill pass writes every candidate and
-    advances only on a hit, into a region with one spare slot per particle.
+    Particle i writes its partners to ``out[slot[i] : slot[i+1]]`` and its partner count to
+    ``count[i]``; the write position is clamped to the region's last slot, so the region must
+    hold ``count[i] + 1`` entries for the list to be complete (the caller checks
+    ``count[i] < slot[i+1] - slot[i]`` and retries with larger regions otherwise).  With
+    one-slot regions (``slot = arange(N+1)``) this is a pure counting pass.
+
+    Ownership (see the module docstring): particle indices are cell-major, hence slab-major, so
+    a pair belongs to the lower index, except across the periodic x boundary (``wrap_rule``:
+    n_slab >= 3) where it belongs to the higher one (slab n_slab - 1 precedes slab 0).  Every
+    cell of a stencil column is either wholly before or wholly after i in index order (or is
+    i's own cell), so ownership restricts each contiguous run of candidates ``[j0, j1)`` to
+    ``[max(j0, i+1), j1)`` (or ``[j0, min(j1, i))`` for a column reached across the x
+    boundary): half the candidates are never looked at.  For pairs within r_list this is the
+    minimum-image rule exactly: with n_slab >= 3 there are >= 6 cells along x, so a cell reached
+    by a wrapped offset holds the partner's minimum image and no other cell does.
+    Branch-free: the distance test is unpredictable, so it is arithmetic; every candidate is
+    written and the position advances only on a hit.
     """
     n = x.shape[0]
     L0 = L[0]
@@ -100,76 +121,112 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach
     nc1 = nc[1]
     nc2 = nc[2]
     full_z = nc2 < 2 * reach_z + 1
+    # Along an axis of >= 5 cells each stencil cell is reached by one offset, and a partner
+    # within r_list sits in the cell its minimum image falls in: the image is then fixed per
+    # column (a shift of 0 or +-L), not per pair.  Axes of fewer cells use the minimum image.
+    mi0 = nc0 < 5
+    mi1 = nc1 < 5
+    mi2 = full_z
     for i in nb.prange(n):
         cx = cell_of[i, 0]
         cy = cell_of[i, 1]
         cz = cell_of[i, 2]
-        xi0 = x[i, 0]
-        xi1 = x[i, 1]
-        xi2 = x[i, 2]
+        base = slot[i]
+        last = slot[i + 1] - 1 - base
         cnt = 0
-        pos = start[i] if fill else 0
         for a in range(noffs[0]):
-            ccx = _wrap_cell(cx + offs[0, a], nc0)
+            rx = cx + offs[0, a]
+            ccx = _wrap_cell(rx, nc0)
+            before = wrap_rule and (rx < 0 or rx >= nc0)  # partners owned only if index < i
+            xi0 = x[i, 0] + (0.0 if mi0 else (L0 if rx < 0 else (-L0 if rx >= nc0 else 0.0)))
             for b in range(noffs[1]):
-                ccy = _wrap_cell(cy + offs[1, b], nc1)
+                ry = cy + offs[1, b]
+                ccy = _wrap_cell(ry, nc1)
+                xi1 = x[i, 1] + (0.0 if mi1 else (L1 if ry < 0 else (-L1 if ry >= nc1 else 0.0)))
                 col = (ccx * nc1 + ccy) * nc2
-                # the z-stencil of this column is one or two contiguous runs of cells
+                # the z-stencil of this column is one or two contiguous runs of cells; with a
+                # second run (across the z face) the first is the one below the face
                 if full_z:
                     z0, z1, z2, z3 = 0, nc2, 0, 0
+                    sz0 = 0.0
+                    sz1 = 0.0
                 else:
                     lo = cz - reach_z
                     hi = cz + reach_z + 1
                     if lo < 0:
                         z0, z1, z2, z3 = 0, hi, lo + nc2, nc2
+                        sz0 = 0.0
+                        sz1 = L2
                     elif hi > nc2:
                         z0, z1, z2, z3 = lo, nc2, 0, hi - nc2
+                        sz0 = 0.0
+                        sz1 = -L2
                     else:
                         z0, z1, z2, z3 = lo, hi, 0, 0
+                        sz0 = 0.0
+                        sz1 = 0.0
                 for seg in range(2):
                     if seg == 0:
                         j0 = cell_start[col + z0]
                         j1 = cell_start[col + z1]
+                        xi2 = x[i, 2] + sz0
                     else:
                         j0 = cell_start[col + z2]
                         j1 = cell_start[col + z3]
+                        xi2 = x[i, 2] + sz1
+                    if before:
+                        j1 = min(j1, i)
+                    else:
+                        j0 = max(j0, i + 1)
                     for j in range(j0, j1):
                         d0 = xi0 - x[j, 0]
-                        up = d0 > h0
-                        dn = d0 < -h0
-                        d0 -= (L0 if up else 0.0) - (L0 if dn else 0.0)
                         d1 = xi1 - x[j, 1]
-                        d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)
                         d2 = xi2 - x[j, 2]
-                        d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
-                        own = (j > i) != ((up or dn) and wrap_rule)
-                        hit = 1 if (d0 * d0 + d1 * d1 + d2 * d2 < r2max) and own else 0
-                        if fill:
-                            out[pos] = j
-                            pos += hit
-                        else:
-                            cnt += hit
-        if not fill:
-            out[i] = cnt
+                        if mi0:
+                            d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)
+                        if mi1:
+                            d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)
+                        if mi2:
+                            d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
+                        out[base + min(cnt, last)] = j
+                        cnt += 1 if d0 * d0 + d1 * d1 + d2 * d2 < r2max else 0
+        count[i] = cnt
 
 
 @nb.njit(cache=True, parallel=True)
-def _max_displacement2(x, x0, L, invL):
-    """max_i |x_i - x0_i|^2 (minimum image), by chunks: no per-particle temporary."""
+def _compact(pad, cap, count, start, out):
+    """CSR copy of the padded list: particle i's ``count[i]`` partners go to ``out[start[i]:]``."""
+    for i in nb.prange(count.shape[0]):
+        b = i * cap
+        o = start[i]
+        for k in range(count[i]):
+            out[o + k] = pad[b + k]
+
+
+@nb.njit(cache=True, parallel=True)
+def _two_largest_displacements2(x, x0, L, invL):
+    """The two largest |x_i - x0_i|^2 (minimum image), by chunks: no per-particle temporary."""
     n = x.shape[0]
     nchunk = 64
-    best = np.zeros(nchunk)
+    best = np.zeros(2 * nchunk)
     for c in nb.prange(nchunk):
-        m = 0.0
+        m1 = 0.0
+        m2 = 0.0
         for i in range(c * n // nchunk, (c + 1) * n // nchunk):
             s = 0.0
             for a in range(3):
                 d = x[i, a] - x0[i, a]
                 d -= L[a] * np.rint(d * invL[a])
                 s += d * d
-            m = max(m, s)
-        best[c] = m
-    return best.max()
+            if s > m1:
+                m2 = m1
+                m1 = s
+            elif s > m2:
+                m2 = s
+        best[2 * c] = m1
+        best[2 * c + 1] = m2
+    best.sort()
+    return best[-1], best[-2]
 
 
 def _offsets(nc, reach):
@@ -203,26 +260,43 @@ class NeighborList:
         self.n_builds = 0
         self.x_build = None
         self.x_build64 = None
+        self.max_count = None  # longest list of the last build (sizes the next one)
+        self.cell_divisions = None  # None: chosen from the density (see divisions())
+        self.z_divisions = None  # 3D z-cells of r_list / z_divisions; None: 2 x cell divisions
 
     # ------------------------------------------------------------------ build
     def sort_permutation(self, box, x):
         """Cell-major ordering of the particles (x-major, so slabs are contiguous)."""
-        self._setup_grid(box)
+        self._setup_grid(box, x.shape[0])
         cells = _cell_coords(x, box.L, self.nc)
         keys = (cells[:, 0] * np.int32(self.nc[1]) + cells[:, 1]) * np.int32(self.nc[2]) + cells[:, 2]
         del cells
         perm = _counting_sort(keys, int(np.prod(self.nc)))
         return perm
 
-    def _setup_grid(self, box):
+    def divisions(self, box, n):
+        """Cell divisions of r_list for n particles in ``box``: 2 when a cell of (r_list/2)^d
+        holds at least MIN_PER_FINE_CELL particles on average, else 1 (``cell_divisions`` fixes it)."""
+        if self.cell_divisions is not None:
+            return self.cell_divisions
+        per_fine = n / float(np.prod(box.L[: box.dim])) * (self.r_list / CELL_DIVISIONS) ** box.dim
+        return CELL_DIVISIONS if per_fine >= MIN_PER_FINE_CELL else 1
+
+    def _setup_grid(self, box, n):
         dim = box.dim
+        div = self.divisions(box, n)
         nc = np.ones(3, np.int64)
         for a in range(dim):
             if box.L[a] < 2.0 * self.r_list:
                 raise ValueError(
                     f"NeighborList: box edge {box.L[a]:g} along axis {'xyz'[a]} is shorter than "
                     f"2 (rc + skin) = {2 * self.r_list:g}; enlarge the box or reduce rc/skin")
-            nc[a] = max(1, int(box.L[a] // (self.r_list / CELL_DIVISIONS)))
+            nc[a] = max(1, int(box.L[a] // (self.r_list / div)))
+        # z is walked as contiguous runs of cells, so thinner z-cells cost nothing per column and
+        # trim the candidates: (2 dz + 1) / dz r_list of run instead of 3 r_list
+        div_z = (self.z_divisions or 2 * div) if dim == 3 else 1
+        if dim == 3:
+            nc[2] = max(1, int(box.L[2] // (self.r_list / div_z)))
         # x-slabs no thinner than r_list, an even count (or 1), each of the same number of cells
         # so that the two colour phases are balanced between threads
         # A multiple of 4 when possible, so that each phase splits evenly over 1, 2 or 4 threads.
@@ -233,19 +307,19 @@ class NeighborList:
         elif ns % 2 and ns > 1:
             ns -= 1
         if ns > 1:
-            nc[0] = ns * max(1, int((box.L[0] / ns) // (self.r_list / CELL_DIVISIONS)))
+            nc[0] = ns * max(1, int((box.L[0] / ns) // (self.r_list / div)))
         self.nc = nc
         self.n_slab = ns
         self._cells_per_slab = int(nc[0]) // ns
         # x and y stencils as offset lists; z is walked as contiguous runs of cells (reach_z)
-        offs = np.zeros((2, 2 * CELL_DIVISIONS + 1), np.int64)
+        offs = np.zeros((2, 2 * div + 1), np.int64)
         noffs = np.zeros(2, np.int64)
         for a in range(2):
-            o = _offsets(int(nc[a]), CELL_DIVISIONS)
+            o = _offsets(int(nc[a]), div)
             noffs[a] = len(o)
             offs[a, : len(o)] = o
         self._offs, self._noffs = offs, noffs
-        self._reach_z = CELL_DIVISIONS if dim == 3 else 0
+        self._reach_z = div_z if dim == 3 else 0
         if self.n_slab == 1:
             phases = [[0]]
         else:
@@ -256,7 +330,7 @@ class NeighborList:
     def build(self, box, x):
         """Build the list for cell-sorted positions ``x`` (apply :meth:`sort_permutation` first)."""
         self.start = self.neighbors = None  # release the old list before allocating the new one
-        self._setup_grid(box)
+        self._setup_grid(box, x.shape[0])
         nc = self.nc
         cells = _cell_coords(x, box.L, nc)
         keys = (cells[:, 0] * np.int32(nc[1]) + cells[:, 1]) * np.int32(nc[2]) + cells[:, 2]
@@ -268,18 +342,34 @@ class NeighborList:
         slab_bounds = np.arange(self.n_slab + 1) * self._cells_per_slab
         self.slab_start = np.searchsorted(cells[:, 0], slab_bounds).astype(np.int64)
         n = x.shape[0]
-        r2 = self.r_list ** 2
+        # a relative margin of 1e-12 keeps pairs at r ~ r_list whose distance the force pass,
+        # computing the minimum image in another order, may round to below rc (skin = 0)
+        r2 = self.r_list ** 2 * (1.0 + 1e-12)
         wrap_rule = self.n_slab >= 3
+        args = (x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs, self._reach_z, r2)
+        count = np.empty(n, np.int64)
+        # One pass into per-particle regions of `cap` slots, sized from the last build's longest
+        # list (or, at the first build, from the mean density); a region that overflows is
+        # detected (count >= cap) and the pass is repeated with regions that fit: never a lost pair.
+        cap = self._capacity_guess(box, n)
+        pad = None
+        if n * cap * 4 <= self.MAX_PAD_BYTES:
+            pad = np.empty(n * cap, np.int32)
+            _half_list_pass(*args, np.arange(n + 1, dtype=np.int64) * cap, pad, count)
+            if n and int(count.max()) >= cap:
+                pad = None
+        if pad is None:  # first guess too small (or too big to pad): count, then fill exactly
+            _half_list_pass(*args, np.arange(n + 1, dtype=np.int64), np.empty(n, np.int32), count)
+        self.max_count = int(count.max()) if n else 0
         # particle i's neighbours are nbr[start[i] : start[i+1] - 1]; the last slot is scratch.
-        # Counts go straight into start[1:] (no separate array: peak memory).
         start = np.zeros(n + 1, np.int64)
-        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
-                        self._reach_z, r2, start, start[1:], False)
-        start[1:] += 1
-        np.cumsum(start, out=start)
+        np.cumsum(count + 1, out=start[1:])
         nbr = np.empty(int(start[-1]), np.int32)
-        _half_list_pass(x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs,
-                        self._reach_z, r2, start, nbr, True)
+        if pad is not None:
+            _compact(pad, cap, count, start, nbr)
+            del pad
+        else:
+            _half_list_pass(*args, start, nbr, count)
         self.start, self.neighbors = start, nbr
         # float32 copy (12 B/particle): its rounding, at most _F32_EPS * L per axis, is taken off
         # the rebuild threshold, so a rebuild is never late
@@ -287,13 +377,33 @@ class NeighborList:
         # the exact build positions (24 B/particle): a checkpoint stores them so that a restart
         # rebuilds the identical list, and so the identical summation order (sdpd.io.checkpoint)
         self.x_build64 = x.copy()
-        self._threshold2 = max(0.5 * self.skin - 4.0 * _F32_EPS * float(box.L.max()), 0.0) ** 2
+        self._threshold = max(self.skin - 8.0 * _F32_EPS * float(box.L.max()), 0.0)
         self.n_builds += 1
 
+    #: the padded one-pass build is used while its scratch array stays below this size [bytes];
+    #: above it the build counts first and then fills (two passes, no padding)
+    MAX_PAD_BYTES = 1 << 29
+
+    def _capacity_guess(self, box, n):
+        """Slots per particle for the one-pass build: 1.25 x the last build's longest list + 8,
+        or at the first build 3 x the mean half-list length + 8 (an overflow only costs a retry)."""
+        if self.max_count is not None:
+            return int(1.25 * self.max_count) + 8
+        ball = (4.0 / 3.0 * np.pi if box.dim == 3 else np.pi) * self.r_list ** box.dim
+        vol = float(np.prod(box.L[: box.dim]))
+        return int(3.0 * 0.5 * n / vol * ball) + 8
+
     def needs_rebuild(self, box, x) -> bool:
+        """True when a pair may have come within rc that is not listed.
+
+        A pair's distance has changed by at most |dx_i| + |dx_j| since the build, which is at
+        most the sum of the two largest displacements; the list is complete while that sum is
+        below the skin (a weaker, still exact, trigger than "someone moved skin/2").
+        """
         if self.x_build is None or self.x_build.shape != x.shape:
             return True
-        return _max_displacement2(x, self.x_build, box.L, 1.0 / box.L) > self._threshold2
+        m1, m2 = _two_largest_displacements2(x, self.x_build, box.L, 1.0 / box.L)
+        return np.sqrt(m1) + np.sqrt(m2) > self._threshold
 
     @property
     def n_pairs(self) -> int:

@@ -72,7 +72,9 @@ class Simulation:
         self.state, self.model, self.integrator = state, model, integrator
         self.seed, self.step, self.dt_policy = seed, int(step), dt_policy
         self.lees_edwards = lees_edwards
-        self.engine = PairEngine(model, skin, lees_edwards=lees_edwards)
+        v_rms = float(np.sqrt(np.mean(state.v[:, : state.dim] ** 2))) if state.N else 0.0
+        self.engine = PairEngine(model, skin, lees_edwards=lees_edwards,
+                                 dt=getattr(integrator, "dt", None), v_rms=v_rms)
         self.writers: list = []
         self.loggers: list = []
         self.drift_hooks: list = []

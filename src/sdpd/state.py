@@ -13,9 +13,37 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
 import numpy as np
 
-__all__ = ["Box", "State"]
+__all__ = ["Box", "State", "gather"]
+
+
+@nb.njit(cache=True, parallel=True)
+def _gather1(a, perm, out):
+    for k in nb.prange(perm.shape[0]):
+        out[k] = a[perm[k]]
+
+
+@nb.njit(cache=True, parallel=True)
+def _gather2(a, perm, out):
+    m = a.shape[1]
+    for k in nb.prange(perm.shape[0]):
+        p = perm[k]
+        for c in range(m):
+            out[k, c] = a[p, c]
+
+
+def gather(a, perm):
+    """``a[perm]`` for an (N,) or (N, k) array: a new C-contiguous array, filled in parallel
+    (numpy's fancy indexing is serial; the state is permuted at every neighbour rebuild)."""
+    a = np.asarray(a)
+    if a.ndim == 1 or a.ndim == 2:
+        src = np.ascontiguousarray(a)
+        out = np.empty(src.shape, src.dtype)
+        (_gather1 if a.ndim == 1 else _gather2)(src, perm, out)
+        return out
+    return a[perm]
 
 
 class Box:
@@ -139,14 +167,14 @@ class State:
 
     def permute(self, perm):
         """Reorder every per-particle array by ``perm`` (new[k] = old[perm[k]])."""
-        self.x = self.x[perm]
-        self.v = self.v[perm]
-        self.image = self.image[perm]
-        self.mass = self.mass[perm]
-        self.id = self.id[perm]
-        self.type = self.type[perm]
+        self.x = gather(self.x, perm)
+        self.v = gather(self.v, perm)
+        self.image = gather(self.image, perm)
+        self.mass = gather(self.mass, perm)
+        self.id = gather(self.id, perm)
+        self.type = gather(self.type, perm)
         for k in self.extra:
-            self.extra[k] = self.extra[k][perm]
+            self.extra[k] = gather(self.extra[k], perm)
 
     def sorted_by_id(self):
         """Index array that puts particles in global-id order."""

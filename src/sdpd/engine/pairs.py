@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..neighbors import NeighborList
+from ..state import gather
 from .codegen import compile_passes
 
 N_PARAMS = 16  # length of the parameter tuple handed to a pair function (templates.py)
@@ -34,11 +35,12 @@ class PairEngine:
         otherwise the periodic passes run unchanged.
     """
 
-    def __init__(self, model, skin=None, lees_edwards=None):
+    def __init__(self, model, skin=None, lees_edwards=None, dt=None, v_rms=None):
         self.model = model
         rc = model.rc
         if skin is None:  # a model may suggest its own (DPD: fast thermal particles)
-            skin = getattr(model, "default_skin", None) or 0.05 * rc
+            suggest = getattr(model, "default_skin", None)
+            skin = suggest(dt, v_rms) if callable(suggest) else 0.05 * rc
         self.skin = float(skin)
         self.lees_edwards = lees_edwards if (lees_edwards is not None and lees_edwards.active) else None
         if self.lees_edwards is None:
@@ -72,7 +74,7 @@ class PairEngine:
             return None
         perm = nl.sort_permutation(state.box, state.x)
         state.permute(perm)
-        out = [a[perm] for a in carried]
+        out = [gather(a, perm) for a in carried]
         if le:
             nl.build(state.box, state.x, state.image)
         else:

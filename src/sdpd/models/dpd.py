@@ -39,7 +39,7 @@ from ..kernels import Kernel
 from ..noise import NOISE_DISTRIBUTIONS, normal3
 from .base import PairModel
 
-__all__ = ["DPD", "DPDParameters", "PairWeight", "dpd_pair", "dpd_weight", "marsh_viscosity",
+__all__ = ["thermal_skin", "DPD", "DPDParameters", "PairWeight", "dpd_pair", "dpd_weight", "marsh_viscosity",
            "marsh_self_diffusion", "MAX_TYPES"]
 
 MAX_TYPES = 3
@@ -59,6 +59,23 @@ def pair_index(ti: int, tj: int) -> int:
 def dpd_weight(u):
     """w(u) = max(1 - u, 0), u = r / r_c: the DPD conservative and random weight."""
     return max(1.0 - u, 0.0)
+
+
+def thermal_skin(rc: float, dt=None, v_rms=None) -> float:
+    """Verlet skin [length] for fast thermal particles (DPD-like models) at time step ``dt`` with
+    an rms velocity component ``v_rms`` [length/time].
+
+    Each rebuild must follow the fastest particles, ~5 v_rms (the tail of ~10^5 Maxwell speeds);
+    a pair can come into range once the two largest displacements since the build sum to the
+    skin (:meth:`sdpd.neighbors.NeighborList.needs_rebuild`).  When a skin of 0.2 r_c would not
+    last two steps the list is rebuilt every step with no skin (it then holds only the pairs
+    within r_c); otherwise 0.2 r_c.  Measured (rho = 3, a = 25, k_B T = 1, N = 24,000, one
+    thread, CPU us per particle-step): dt = 0.04: skin 0: 0.34, 0.5: 0.49, 0.8: 0.61;
+    dt = 0.01: skin 0: 0.37, 0.2: 0.34, 0.3: 0.34.
+    """
+    if dt is None or v_rms is None:
+        return 0.2 * rc
+    return 0.2 * rc if 2.0 * 5.0 * float(v_rms) * float(dt) <= 0.1 * rc else 0.0
 
 
 class PairWeight(Kernel):
@@ -308,14 +325,9 @@ class DPD(PairModel):
         self.n_types = len(params.type_names)
 
     # ------------------------------------------------------------------ engine interface
-    @property
-    def default_skin(self) -> float:
-        """Verlet skin suggested to the engine: 0.5 r_c.  Thermal speeds move DPD particles
-        ~0.02-0.07 r_c per step, the fastest ~0.2 r_c at dt = 0.04, so a small skin rebuilds almost
-        every step.  Measured (rho = 3, N = 24,000, dt = 0.04, 2 threads, CPU us per particle-step):
-        skin 0.3: 4.4 (251 rebuilds in 250 steps), 0.5: 3.6 (134), 0.8: 3.0 (102); LAMMPS found 0.5
-        fastest for its DPD deck.  0.5 keeps the list (~ (r_c + skin)^3) at 3.4x the pairs within r_c."""
-        return 0.5 * self.rc
+    def default_skin(self, dt=None, v_rms=None) -> float:
+        """Verlet skin suggested to the engine [length]: :func:`thermal_skin`."""
+        return thermal_skin(self.rc, dt, v_rms)
 
     def _table(self):
         p = np.zeros(16)

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from .base import PairModel
-from .dpd import PairWeight
+from .dpd import PairWeight, thermal_skin
 
 __all__ = ["EnergyConservingDPD", "dpde_pair"]
 
@@ -129,9 +129,9 @@ class EnergyConservingDPD(PairModel):
     def kB(self) -> float:
         return self.kB_value if self.fluctuations else 0.0
 
-    @property
-    def default_skin(self) -> float:
-        return 0.5 * self.rc  # as DPD (sdpd.models.dpd.DPD.default_skin)
+    def default_skin(self, dt=None, v_rms=None) -> float:
+        """Verlet skin suggested to the engine, as DPD's (:func:`sdpd.models.dpd.thermal_skin`)."""
+        return thermal_skin(self.rc, dt, v_rms)
 
     def parameters(self, dt: float) -> np.ndarray:
         p = np.zeros(8)
