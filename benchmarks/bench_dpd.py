@@ -4,14 +4,16 @@
 
     python benchmarks/bench_dpd.py                 # L = 32 (N = 98,304), 1 and 2 threads/ranks
     python benchmarks/bench_dpd.py --L 20 --threads 1 --steps 100 --repeats 3
-    python benchmarks/bench_dpd.py --no-lammps --skins 0.2,0.3,0.5
+    python benchmarks/bench_dpd.py --no-lammps --skins auto,0,0.2,0.5
 
 Case (the deck shared/peers/lammps/dpd3d.in): Groot-Warren DPD, rho = 3, r_c = 1, a = 25,
 gamma = 4.5, k_B T = 1, dt = 0.04, velocity Verlet (lambda = 1/2), random start.  Both codes relax
 the random start (LAMMPS ``neq`` steps, sdpd the same number), then time ``repeats`` blocks of
-``steps`` steps (wall clock).  LAMMPS runs on R MPI ranks (pair dpd, newton on, skin 0.3 unless
---lammps-skin); sdpd on T numba threads, each configuration in a fresh process (NUMBA_NUM_THREADS).
-Columns: us per particle-step (median of repeats), ratio sdpd/LAMMPS at equal cores.
+``steps`` steps (wall clock).  LAMMPS runs on R MPI ranks (pair dpd, newton on) at each skin of
+--lammps-skins, and its fastest is compared; sdpd on T numba threads at each skin of --skins
+("auto": the model's own choice, DPD.default_skin), each configuration in a fresh process
+(NUMBA_NUM_THREADS).  Columns: us per particle-step (median of repeats), ratio of the fastest
+sdpd to the fastest LAMMPS at equal cores.
 Results: benchmarks/results/bench-dpd-<date>.json and the table on stdout.
 """
 from __future__ import annotations
@@ -75,15 +77,17 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--neq", type=int, default=100, help="relaxation steps before timing (both codes)")
     ap.add_argument("--threads", default="1,2", help="sdpd threads / LAMMPS ranks, comma separated")
-    ap.add_argument("--skins", default="0.3", help="sdpd Verlet skins to time, comma separated")
-    ap.add_argument("--lammps-skin", type=float, default=0.3)
+    ap.add_argument("--skins", default="auto", help="sdpd Verlet skins to time, comma separated "
+                    "('auto': the model's default)")
+    ap.add_argument("--lammps-skins", default="0.3,0.5", help="LAMMPS skins to time, comma separated")
     ap.add_argument("--lammps-venv", default=None)
     ap.add_argument("--no-lammps", action="store_true")
     ap.add_argument("--timeout", type=float, default=1800.0)
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     threads = [int(t) for t in a.threads.split(",")]
-    skins = [float(s) for s in a.skins.split(",")]
+    skins = [None if s.strip() == "auto" else float(s) for s in a.skins.split(",")]
+    lammps_skins = [float(s) for s in a.lammps_skins.split(",")]
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     out_path = a.out or os.path.join(HERE, "results", f"bench-dpd-{stamp}.json")
     res = {"case": dict(rho=3, rc=1, a=25, gamma=4.5, kT=1, dt=0.04, L=a.L), "sdpd": [], "lammps": [],
@@ -102,19 +106,23 @@ def main(argv=None):
             print("LAMMPS:", res["lammps_note"])
         else:
             for t in threads:
-                r = lammps_peer.run_deck(inst, deck, t, {"L": int(a.L), "neq": a.neq, "nrun": a.steps,
-                                                         "skin": a.lammps_skin, "nthermo": a.steps},
-                                         a.repeats, timeout=a.timeout)
-                res["lammps"].append(r)
-                print(f"LAMMPS ranks={t}: {r['us_per_particle_step']:.3f} us/particle-step (N={r['N']})", flush=True)
-    print("\n cores | sdpd us/p-step (best skin) | LAMMPS us/p-step | sdpd/LAMMPS | target")
+                for ls in lammps_skins:
+                    r = lammps_peer.run_deck(inst, deck, t, {"L": int(a.L), "neq": a.neq, "nrun": a.steps,
+                                                             "skin": ls, "nthermo": a.steps},
+                                             a.repeats, timeout=a.timeout)
+                    r["skin"] = ls
+                    res["lammps"].append(r)
+                    print(f"LAMMPS ranks={t} skin={ls}: {r['us_per_particle_step']:.3f} us/particle-step "
+                          f"(N={r['N']})", flush=True)
+    print("\n cores | sdpd us/p-step (best skin) | LAMMPS us/p-step (best skin) | sdpd/LAMMPS | target")
     for t in threads:
         s = [r for r in res["sdpd"] if r["threads"] == t]
         best = min(s, key=lambda r: r["us_per_particle_step"]) if s else None
-        lm = next((r for r in res["lammps"] if r["ranks"] == t), None)
+        lms = [r for r in res["lammps"] if r["ranks"] == t]
+        lm = min(lms, key=lambda r: r["us_per_particle_step"]) if lms else None
         ratio = best["us_per_particle_step"] / lm["us_per_particle_step"] if best and lm else None
         print(f" {t:5d} | {best['us_per_particle_step']:8.3f} (skin {best['skin']}) | "
-              f"{lm['us_per_particle_step'] if lm else float('nan'):8.3f} | "
+              f"{lm['us_per_particle_step'] if lm else float('nan'):8.3f} (skin {lm['skin'] if lm else '-'}) | "
               f"{ratio if ratio else float('nan'):6.2f} | <= 0.33")
     res["loadavg_end"] = list(os.getloadavg())
     os.makedirs(os.path.dirname(out_path), exist_ok=True)

@@ -45,11 +45,11 @@ MIN_PER_FINE_CELL = 2.5
 _F32_EPS = float(np.finfo(np.float32).eps)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _cell_coords(x, L, nc):
     n = x.shape[0]
     c = np.empty((n, 3), np.int32)
-    for i in range(n):
+    for i in nb.prange(n):
         for a in range(3):
             k = int(x[i, a] / L[a] * nc[a])
             if k >= nc[a]:
@@ -58,6 +58,36 @@ def _cell_coords(x, L, nc):
                 k = 0
             c[i, a] = k
     return c
+
+
+@nb.njit(cache=True, parallel=True)
+def _cell_keys(cells, nc):
+    """Cell-major key (x, then y, then z) of each particle's cell."""
+    n = cells.shape[0]
+    keys = np.empty(n, np.int64)
+    for i in nb.prange(n):
+        keys[i] = (cells[i, 0] * nc[1] + cells[i, 1]) * nc[2] + cells[i, 2]
+    return keys
+
+
+@nb.njit(cache=True)
+def _cell_starts(keys, ncell):
+    """First particle index of each cell (ncell + 1 entries) for sorted keys; -1 if unsorted."""
+    n = keys.shape[0]
+    start = np.empty(ncell + 1, np.int64)
+    c = 0
+    for i in range(n):
+        k = keys[i]
+        if k < c - 1:
+            start[0] = -1
+            return start
+        while c <= k:
+            start[c] = i
+            c += 1
+    while c <= ncell:
+        start[c] = n
+        c += 1
+    return start
 
 
 @nb.njit(cache=True)
@@ -268,9 +298,7 @@ class NeighborList:
     def sort_permutation(self, box, x):
         """Cell-major ordering of the particles (x-major, so slabs are contiguous)."""
         self._setup_grid(box, x.shape[0])
-        cells = _cell_coords(x, box.L, self.nc)
-        keys = (cells[:, 0] * np.int32(self.nc[1]) + cells[:, 1]) * np.int32(self.nc[2]) + cells[:, 2]
-        del cells
+        keys = _cell_keys(_cell_coords(x, box.L, self.nc), self.nc)
         perm = _counting_sort(keys, int(np.prod(self.nc)))
         return perm
 
@@ -333,12 +361,10 @@ class NeighborList:
         self._setup_grid(box, x.shape[0])
         nc = self.nc
         cells = _cell_coords(x, box.L, nc)
-        keys = (cells[:, 0] * np.int32(nc[1]) + cells[:, 1]) * np.int32(nc[2]) + cells[:, 2]
-        if not np.all(keys[1:] >= keys[:-1]):
-            raise RuntimeError("NeighborList.build: positions are not cell-sorted")
         ncell = int(np.prod(nc))
-        cell_start = np.searchsorted(keys, np.arange(ncell + 1)).astype(np.int64)
-        del keys
+        cell_start = _cell_starts(_cell_keys(cells, nc), ncell)
+        if ncell and cell_start[0] < 0:
+            raise RuntimeError("NeighborList.build: positions are not cell-sorted")
         slab_bounds = np.arange(self.n_slab + 1) * self._cells_per_slab
         self.slab_start = np.searchsorted(cells[:, 0], slab_bounds).astype(np.int64)
         n = x.shape[0]
