@@ -426,8 +426,8 @@ class NeighborList:
         most the sum of the two largest displacements; the list is complete while that sum is
         below the skin (a weaker, still exact, trigger than "someone moved skin/2").
         """
-        if self.x_build is None or self.x_build.shape != x.shape:
-            return True
+        if self.x_build is None or self.x_build.shape != x.shape or self._threshold == 0.0:
+            return True  # (no skin: every step)
         m1, m2 = _two_largest_displacements2(x, self.x_build, box.L, 1.0 / box.L)
         return np.sqrt(m1) + np.sqrt(m2) > self._threshold
 

@@ -89,7 +89,7 @@ SCHEMA = {
                          choices=("refuse", "warn", "ignore")),
     },
     "neighbors": {
-        "skin": Key("float", None, "Verlet skin; default 0.05 rc", "length", minimum=0),
+        "skin": Key("float", None, "Verlet skin; default 0.05 rc (DPD models: chosen from dt and the thermal speed)", "length", minimum=0),
     },
     "thermal": {
         "enabled": Key("bool", False, "non-isothermal SDPD (spec Secs. 6-7; docs/thermal.md) instead "
