@@ -61,6 +61,21 @@ def dpd_sim(many_body):
     return sdpd.Simulation(st, model, sdpd.VelocityVerlet(0.01, lam=0.65), seed=9, skin=0.05)
 
 
+def sheared_sim(dim=2):
+    # Lees-Edwards shear, hot and with a thin skin: rebuilds (offset drift and boundary crossings)
+    # on both sides of the checkpoint; the offset delta(t) must continue from the saved time
+    from sdpd.lees_edwards import LeesEdwards, shear_velocities
+    if dim == 2:
+        st = sdpd.fluid_state("square", (12, 14), spacing=1.0, rho0=1.0, kT=0.5, seed=3)
+    else:
+        st = sdpd.fluid_state("sc", (10, 10, 7), spacing=1.0, rho0=1.0, kT=0.5, seed=3)
+    shear_velocities(st, 0.3)
+    model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=3.0, dim=dim), sdpd.TaitEOS(rho0=1.0, c0=10.0),
+                                eta=1.0, kT=0.5)
+    return sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=0.01, lam=0.65), seed=13, skin=0.1,
+                           lees_edwards=LeesEdwards(0.3))
+
+
 def with_body_force(sim):
     from sdpd.forcing import BodyForce
     sim.add_force(BodyForce([0.1, 0.0, 0.0]))  # rebuilt from its to_dict() on load
@@ -85,6 +100,8 @@ def assert_same_state(a, b):
     pytest.param(lambda: thermal_sim("entropy"), id="thermal-entropy"),
     pytest.param(lambda: dpd_sim(False), id="dpd"),
     pytest.param(lambda: dpd_sim(True), id="mdpd"),
+    pytest.param(lambda: sheared_sim(2), id="lees-edwards-2d"),
+    pytest.param(lambda: sheared_sim(3), id="lees-edwards-3d"),
 ])
 def test_restart_is_bit_identical(tmp_path, make):
     n = 12
@@ -98,6 +115,11 @@ def test_restart_is_bit_identical(tmp_path, make):
     assert ref.engine.nlist.n_builds > builds_at_checkpoint  # rebuilds happened after the restart
     assert resumed.engine.nlist.n_builds == ref.engine.nlist.n_builds  # ... at the same steps
     assert_same_state(ref, resumed)
+    if ref.lees_edwards is not None:
+        le, le2 = ref.lees_edwards, resumed.lees_edwards
+        assert le2.shear_rate == le.shear_rate and le2.time == le.time == ref.time
+        assert le2.crossings == le.crossings > 0  # particles crossed the sheared boundary
+        assert le2.offset(ref.state.box) == le.offset(ref.state.box) != 0.0
 
 
 def test_checkpoint_is_self_describing_hdf5_without_pickle(tmp_path):

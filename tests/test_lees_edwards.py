@@ -1,4 +1,10 @@
 """Lees-Edwards sheared periodic boundaries (spec Sec. 12)."""
+import importlib.util
+import os
+import subprocess
+import sys
+
+import numba
 import numpy as np
 import pytest
 
@@ -45,6 +51,33 @@ def test_neighbor_list_matches_brute_force(D, shift):
     got = set(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist()))
     assert len(got) == i.size  # each pair once
     assert got == _le_pairs_brute(box, xs, shift, nl.r_list)
+
+
+@pytest.mark.parametrize("D,shift", [(2, 4.1), (3, -2.9)])
+def test_neighbor_list_slab_colouring_is_race_free(D, shift):
+    """Several y slabs: the list is still exact, and every pair stored in a row of slab s has its
+    partner in slab s or s + 1 (mod n_slab), so the even slabs, then the odd ones, can run
+    concurrently without two threads writing to one particle."""
+    rng = np.random.default_rng(7)
+    L = [10.0, 26.0] if D == 2 else [10.0, 14.0, 7.0]
+    box = sdpd.Box(L)
+    n = 700 if D == 2 else 900
+    x = np.zeros((n, 3))
+    x[:, :D] = rng.random((n, D)) * box.L[:D]
+    le = LeesEdwards(1.0)
+    le.set_time(shift / box.L[1])
+    nl = LeesEdwardsNeighborList(3.0, 0.1, le)
+    xs = x[nl.sort_permutation(box, x)]
+    nl.build(box, xs)
+    assert nl.n_slab == (8 if D == 2 else 4)
+    i, j = nl.pairs()
+    got = set(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist()))
+    assert len(got) == i.size and got == _le_pairs_brute(box, xs, shift, nl.r_list)
+    slab = np.searchsorted(nl.slab_start, np.arange(n), side="right") - 1
+    assert np.all((slab[j] - slab[i]) % nl.n_slab <= 1)
+    phases = [set(nl.phase_slabs[nl.phase_ptr[k]:nl.phase_ptr[k + 1]].tolist())
+              for k in range(nl.phase_ptr.size - 1)]
+    assert phases == [set(range(0, nl.n_slab, 2)), set(range(1, nl.n_slab, 2))]
 
 
 def test_sheared_passes_at_zero_offset_equal_periodic():
@@ -123,3 +156,31 @@ def test_shear_stress_gives_viscosity(D, n, steps):
     s = sim.state
     u = gd * (s.x[:, 1] - 0.5 * s.box.L[1])
     assert np.sqrt(np.mean((s.v[:, 0] - u) ** 2)) < 0.01 * gd * s.box.L[1]
+
+
+
+def test_sheared_run_is_bit_identical_on_one_and_two_threads(tmp_path):
+    """Under shear the passes run slab-coloured along y (LeesEdwardsNeighborList): a noisy run
+    with rebuilds and boundary crossings gives the same bits on 1 thread (here) and on 2
+    threads (a subprocess with NUMBA_NUM_THREADS=2, started after this process compiled and
+    cached the passes), in 2D and 3D."""
+    worker = os.path.join(os.path.dirname(__file__), "_lees_edwards_worker.py")
+    spec = importlib.util.spec_from_file_location("_lees_edwards_worker", worker)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    sheared_run = mod.sheared_run
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = {D: sheared_run(D) for D in (2, 3)}
+    finally:
+        numba.set_num_threads(old)
+    out = tmp_path / "two.npz"
+    proc = subprocess.run([sys.executable, worker, str(out)], capture_output=True, text=True,
+                          timeout=600, env=dict(os.environ, NUMBA_NUM_THREADS="2"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    two = dict(np.load(out))
+    for D in (2, 3):
+        assert one[D]["n_slab"] >= 4 and one[D]["n_builds"] > 2 and one[D]["crossings"] > 0
+        for k in ("x", "v", "image", "f", "id", "virial", "n_builds", "crossings"):
+            assert np.array_equal(one[D][k], two[f"{D}/{k}"]), (D, k)

@@ -21,8 +21,10 @@ Pieces:
 * :class:`LeesEdwardsNeighborList` -- the half list with the x stencil of the rows across the
   y boundary shifted by delta.  It is exact (every pair within rc + skin, by the same minimum
   image as the passes) and is rebuilt when a particle crossed the y boundary, or when
-  2 max|dx_i| + |delta - delta_build| exceeds the skin.  It uses a single slab (the pairs across
-  the sheared boundary join arbitrary x slabs), so the pair passes run on one thread.
+  2 max|dx_i| + |delta - delta_build| exceeds the skin.  Its slab colouring is along y (pairs
+  across the sheared boundary join arbitrary x positions, but only the first and the last y
+  slab), so the pair passes run thread-parallel with a summation order, hence results, that do
+  not depend on the number of threads.
 * :func:`shear_velocities`, :func:`peculiar_velocities`, :func:`shear_stress` -- set-up and
   measurement helpers: sigma_xy = -P_xy, with the kinetic part taken from the velocities
   relative to the imposed profile.
@@ -120,15 +122,23 @@ class LeesEdwards:
 
 # ----------------------------------------------------------------------------- neighbour list
 @nb.njit(cache=True, parallel=True)
-def _le_list_pass(x, L, shift, nc, cell_start, cell_of, r2max, start, out, fill):
-    """Count (fill=False) or write (fill=True) the Lees-Edwards half list (pair owned by the
-    lower index; one slab).  Cells are >= r_list wide, so the stencil is +-1 cell; for a row
-    across the y boundary the x range is computed from the shifted position."""
+def _le_list_pass(x, L, shift, nc, cell_start, cell_of, wrap_rule, r2max, start, out, fill):
+    """Count (fill=False) or write (fill=True) the Lees-Edwards half list; x is sorted y-major
+    (cell index (c_y n_x + c_x) n_z + c_z), so the y slabs are contiguous index ranges.
+
+    Ownership (slab colouring along y, as the periodic list does along x): a pair belongs to the
+    lower index, except across the sheared y boundary when ``wrap_rule`` (n_slab >= 3), where it
+    belongs to the higher one (slab n_slab - 1 precedes slab 0).  Cells are >= r_list wide, so
+    the y stencil is +-1 row; for a row seen through the image above (below) the x range is
+    computed from the position shifted by -delta (+delta).  With fewer than 3 rows every row is
+    reached both directly and through the boundary, so its whole x range is scanned.  Each
+    particle writes only its own slots: the result does not depend on the thread count."""
     n = x.shape[0]
     L0, L1, L2 = L[0], L[1], L[2]
     h0, h1, h2 = 0.5 * L0, 0.5 * L1, 0.5 * L2
     nc0, nc1, nc2 = nc[0], nc[1], nc[2]
     w0 = L0 / nc0
+    r = math.sqrt(r2max)
     ny = 3 if nc1 >= 3 else nc1
     nz = 3 if nc2 >= 3 else nc2
     for i in nb.prange(n):
@@ -148,18 +158,18 @@ def _le_list_pass(x, L, shift, nc, cell_start, cell_of, r2max, start, out, fill)
                 xs = xi0 + shift
             else:
                 xs = xi0
-            lo = int(math.floor((xs - math.sqrt(r2max)) / w0))
-            hi = int(math.floor((xs + math.sqrt(r2max)) / w0))
-            if hi - lo + 1 >= nc0:
+            lo = int(math.floor((xs - r) / w0))
+            hi = int(math.floor((xs + r) / w0))
+            if hi - lo + 1 >= nc0 or nc1 < 3:
                 lo = 0
                 hi = nc0 - 1
             for a in range(lo, hi + 1):
                 ccx = a % nc0
                 for c in range(nz):
                     ccz = (cz + c - 1) % nc2 if nc2 >= 3 else c
-                    cell = (ccx * nc1 + ccy) * nc2 + ccz
+                    cell = (ccy * nc0 + ccx) * nc2 + ccz
                     for j in range(cell_start[cell], cell_start[cell + 1]):
-                        if j <= i:
+                        if j == i:
                             continue
                         d1 = xi1 - x[j, 1]
                         sy = (1.0 if d1 > h1 else 0.0) - (1.0 if d1 < -h1 else 0.0)
@@ -168,7 +178,8 @@ def _le_list_pass(x, L, shift, nc, cell_start, cell_of, r2max, start, out, fill)
                         d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)
                         d2 = xi2 - x[j, 2]
                         d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
-                        if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
+                        own = (j > i) != (sy != 0.0 and wrap_rule)
+                        if own and d0 * d0 + d1 * d1 + d2 * d2 < r2max:
                             if fill:
                                 out[pos] = j
                                 pos += 1
@@ -178,22 +189,47 @@ def _le_list_pass(x, L, shift, nc, cell_start, cell_of, r2max, start, out, fill)
             out[i] = cnt
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _max_disp2(x, x0, L):
-    m = 0.0
-    for i in range(x.shape[0]):
-        s = 0.0
-        for a in range(3):
-            d = x[i, a] - x0[i, a]
-            d -= L[a] * np.rint(d / L[a])
-            s += d * d
-        if s > m:
-            m = s
-    return m
+    """max_i |x_i - x0_i|^2 (minimum image), by chunks (a maximum: independent of the order)."""
+    n = x.shape[0]
+    nchunk = 64
+    best = np.zeros(nchunk)
+    for c in nb.prange(nchunk):
+        m = 0.0
+        for i in range(c * n // nchunk, (c + 1) * n // nchunk):
+            s = 0.0
+            for a in range(3):
+                d = x[i, a] - x0[i, a]
+                d -= L[a] * np.rint(d / L[a])
+                s += d * d
+            m = max(m, s)
+        best[c] = m
+    return best.max()
+
+
+def _slab_count(n_rows: int) -> int:
+    """Number of y slabs for ``n_rows`` cell rows >= r_list: even (or 1), a multiple of 4 from 8
+    on (each colour phase then splits evenly over 1, 2 or 4 threads); it depends on the box only,
+    never on the thread count, since it fixes the summation order."""
+    ns = max(1, int(n_rows))
+    if ns >= 8:
+        ns -= ns % 4
+    elif ns % 2 and ns > 1:
+        ns -= 1
+    return ns
 
 
 class LeesEdwardsNeighborList(NeighborList):
     """Verlet half list across a sheared y boundary (see the module docstring).
+
+    Slab colouring along y: the box is cut into ``n_slab`` y slabs no thinner than rc + skin (an
+    even number, or 1).  Particles are sorted y-major, a pair is stored with the particle whose
+    slab is the same as, or just before, its partner's (across the sheared boundary slab
+    n_slab - 1 precedes slab 0), so slab s writes only to slabs s and s + 1: the generated passes
+    run all even slabs concurrently, then all odd ones, with a summation order fixed whatever the
+    number of threads.  Pairs across the sheared boundary only join the first and the last slab,
+    whatever their x offset, which is why the slabs are cut along y.
 
     Needs at least 3 cells of width rc + skin along x and y (L_x, L_y >= 3 (rc + skin)).
     """
@@ -208,44 +244,53 @@ class LeesEdwardsNeighborList(NeighborList):
         nc = np.ones(3, np.int64)
         for a in range(box.dim):
             nc[a] = max(1, int(box.L[a] // self.r_list))
+        ns = _slab_count(nc[1])
+        nc[1] = ns * max(1, int(nc[1]) // ns)
         cells = np.empty((x.shape[0], 3), np.int32)
         for a in range(3):
             cells[:, a] = np.clip((x[:, a] / box.L[a] * nc[a]).astype(np.int64), 0, nc[a] - 1)
-        keys = (cells[:, 0].astype(np.int64) * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
-        return nc, cells, keys
+        keys = (cells[:, 1].astype(np.int64) * nc[0] + cells[:, 0]) * nc[2] + cells[:, 2]
+        return nc, ns, cells, keys
 
     def sort_permutation(self, box, x):
-        """Cell-major order on this list's grid (cells >= rc + skin)."""
+        """Cell order, y-major (y slabs contiguous), on this list's grid (cells >= rc + skin)."""
         for a in range(2):
             if box.L[a] < 3.0 * self.r_list:
                 raise ValueError(f"LeesEdwardsNeighborList: box edge {box.L[a]:g} along "
                                  f"{'xy'[a]} is shorter than 3 (rc + skin) = {3 * self.r_list:g}; "
                                  f"enlarge the box or reduce rc/skin")
-        nc, _, keys = self._grid(box, x)
+        _, _, _, keys = self._grid(box, x)
         return np.argsort(keys, kind="stable")
 
-    def build(self, box, x, image=None):
-        """Build the list for positions sorted by :meth:`sort_permutation`."""
+    def build(self, box, x, image=None, shift=None):
+        """Build the list for positions sorted by :meth:`sort_permutation`.
+
+        ``image``: the periodic images (their y column is the rebuild reference); ``shift``: the
+        offset delta to build with (default the current one; a checkpoint restores the list
+        with the offset of its build)."""
         self.start = self.neighbors = None
-        nc, cells, keys = self._grid(box, x)
+        nc, ns, cells, keys = self._grid(box, x)
         if not np.all(keys[1:] >= keys[:-1]):
             raise RuntimeError("LeesEdwardsNeighborList.build: positions are not cell-sorted")
         ncell = int(np.prod(nc))
         cell_start = np.searchsorted(keys, np.arange(ncell + 1)).astype(np.int64)
-        shift = self.le.offset(box)
+        shift = self.le.offset(box) if shift is None else float(shift)
         n = x.shape[0]
         r2 = self.r_list ** 2
+        wrap_rule = ns >= 3
         start = np.zeros(n + 1, np.int64)
-        _le_list_pass(x, box.L, shift, nc, cell_start, cells, r2, start, start[1:], False)
+        _le_list_pass(x, box.L, shift, nc, cell_start, cells, wrap_rule, r2, start, start[1:], False)
         start[1:] += 1
         np.cumsum(start, out=start)
         nbr = np.zeros(int(start[-1]), np.int32)
-        _le_list_pass(x, box.L, shift, nc, cell_start, cells, r2, start, nbr, True)
+        _le_list_pass(x, box.L, shift, nc, cell_start, cells, wrap_rule, r2, start, nbr, True)
         self.start, self.neighbors = start, nbr
-        self.n_slab = 1
-        self.slab_start = np.array([0, n], np.int64)
-        self.phase_slabs = np.zeros(1, np.int64)
-        self.phase_ptr = np.array([0, 1], np.int64)
+        rows_per_slab = int(nc[1]) // ns
+        self.n_slab = ns
+        self.slab_start = np.searchsorted(cells[:, 1], np.arange(ns + 1) * rows_per_slab).astype(np.int64)
+        phases = [[0]] if ns == 1 else [list(range(0, ns, 2)), list(range(1, ns, 2))]
+        self.phase_slabs = np.array([s for p in phases for s in p], np.int64)
+        self.phase_ptr = np.cumsum([0] + [len(p) for p in phases]).astype(np.int64)
         self.x_build = x.astype(np.float32)
         self.x_build64 = x.copy()
         self._shift_build = shift

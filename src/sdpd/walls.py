@@ -29,6 +29,9 @@ in docs/walls-and-flows.md and not implemented.
 No penetration: a fluid particle that ends a drift beyond a wall surface is reflected
 specularly (y -> 2 y_s - y, v_y -> -v_y; the tangential velocity is kept) and counted
 (:attr:`Channel.reflections`).
+
+Cylinders and spheres (channels, obstacles, rotating and translating) on the same mechanism:
+:mod:`sdpd.wall_geometry`.
 """
 from __future__ import annotations
 
@@ -79,6 +82,7 @@ class Channel:
             raise ValueError("Channel: a 2D wall velocity has no z component")
         self.box, self.lo, self.hi, self.axis = box, lo, hi, axis
         self.wall_types = (int(wall_types[0]), int(wall_types[1]))
+        self.wall_names = ("lo", "hi")
         self.velocities = vel
         self.reflections = 0
 
@@ -201,15 +205,21 @@ class WallForceLogger:
     """The force the fluid exerts on each wall: F_w = sum_{i in wall} f_i (pair forces; wall-wall
     pairs exert nothing), every ``period`` steps.
 
-    ``rows`` holds (step, time, F_lo (3), F_hi (3)); :meth:`mean` averages after a start step;
-    ``filename`` (optional) gets the same rows as CSV.  The wall shear stress is
-    F_x / :attr:`Channel.area`.
+    ``channel``: a :class:`Channel` (walls "lo", "hi") or any wall geometry with ``wall_types``
+    and ``wall_names`` (e.g. :class:`sdpd.wall_geometry.CurvedWalls`: the drag on an obstacle).
+    ``rows`` holds (step, time, F_<wall 1> (3), F_<wall 2> (3), ...); :meth:`mean` averages after
+    a start step; ``filename`` (optional) gets the same rows as CSV (columns Fx_<name>, ...).
+    The wall shear stress of a channel is F_x / :attr:`Channel.area`.
     """
 
-    def __init__(self, channel: Channel, period: int = 10, filename=None):
+    def __init__(self, channel, period: int = 10, filename=None):
         if isinstance(period, bool) or not isinstance(period, int) or period < 1:
             raise ValueError(f"WallForceLogger: period must be an integer >= 1, got {period!r}")
+        if not hasattr(channel, "wall_types"):
+            raise TypeError(f"WallForceLogger: channel must be a wall geometry with wall_types, "
+                            f"got {type(channel).__name__}")
         self.channel, self.period, self.filename = channel, period, filename
+        self.names = tuple(getattr(channel, "wall_names", ("lo", "hi")))
         self.rows: list = []
         self._file = None
 
@@ -223,20 +233,22 @@ class WallForceLogger:
         if self.filename is not None:
             if self._file is None:
                 self._file = open(self.filename, "w")
-                self._file.write("step,time,Fx_lo,Fy_lo,Fz_lo,Fx_hi,Fy_hi,Fz_hi\n")
+                cols = [f"F{c}_{name}" for name in self.names for c in "xyz"]
+                self._file.write("step,time," + ",".join(cols) + "\n")
             self._file.write(",".join(repr(float(v)) if k else str(int(v)) for k, v in enumerate(row)) + "\n")
             self._file.flush()
 
     def array(self) -> np.ndarray:
-        return np.array(self.rows, dtype=float).reshape(-1, 8)
+        return np.array(self.rows, dtype=float).reshape(-1, 2 + 3 * len(self.names))
 
     def mean(self, start_step: int = 0):
-        """(F_lo, F_hi): mean forces [force] over the rows with step >= start_step."""
+        """(F_<wall 1>, F_<wall 2>, ...) (for a Channel: F_lo, F_hi): mean forces [force] over the
+        rows with step >= start_step."""
         a = self.array()
         a = a[a[:, 0] >= start_step]
         if a.shape[0] == 0:
             raise ValueError("WallForceLogger.mean: no rows after start_step")
-        return a[:, 2:5].mean(axis=0), a[:, 5:8].mean(axis=0)
+        return tuple(a[:, 2 + 3 * k: 5 + 3 * k].mean(axis=0) for k in range(len(self.names)))
 
     def close(self):
         if self._file is not None:

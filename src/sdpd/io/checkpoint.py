@@ -19,17 +19,24 @@ What makes the continuation bit-identical (checked by ``tests/test_checkpoint.py
 * The neighbour list is rebuilt on load from the float64 positions of its last build, without
   re-sorting, which gives the identical CSR list (the same pairs in the same order) and the same
   rebuild reference, so the next rebuild happens at the same step as in the uninterrupted run.
+* Lees-Edwards shear (spec Sec. 12): the shear rate, whether the sheared code path is on, the
+  time origin of the offset delta(t) = gamma-dot L_y t (the Lees-Edwards clock, equal to the
+  simulation time) and the crossing count are stored; the sheared list is rebuilt from its build
+  positions with the offset and the y images of its build, so its pairs and its next rebuild
+  are those of the uninterrupted run.
 
 File layout (format ``sdpd-checkpoint``, version 1)::
 
     /            attrs: format, format_version, sdpd_version, step, time, seed, dt_policy, skin,
                         last_act, n_builds, model (JSON), integrator (JSON), operations (JSON),
-                        meta (JSON), created (UTC, ISO 8601)
+                        meta (JSON), created (UTC, ISO 8601), lees_edwards (JSON: shear_rate,
+                        active, time, crossings; absent without Lees-Edwards)
     /state       box, x, v, image, mass, id, type, type_names; /state/extra/<name>
     /simulation  <attribute>          every (N, ...) array attribute of the Simulation
     /simulation_dicts/<attribute>/<key>   dicts of (N, ...) arrays (e.g. integrator arrays)
     /integrator  <attribute>          (N, ...) arrays held by the integrator
-    /engine      x_build (positions of the last list build), virial, virial_step, <arrays>
+    /engine      x_build (positions of the last list build), virial, virial_step, <arrays>;
+                 under shear also le_img_y_build (y images at the build), attr le_shift_build
 
 Nothing is pickled and no code is run from the file: the model and integrator are rebuilt from
 their ``to_dict()`` descriptions through the fixed tables below (``register_model`` adds an
@@ -249,11 +256,12 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     st = sim.state
     n = st.N
     nl = sim.engine.nlist
+    from ..lees_edwards import LeesEdwards, LeesEdwardsNeighborList
     from ..neighbors import NeighborList
-    if type(nl) is not NeighborList or getattr(sim, "lees_edwards", None) is not None:
-        # a sheared box carries an offset and its own list: not restorable bit for bit yet
-        raise CheckpointError(f"save_checkpoint: {type(nl).__name__} / Lees-Edwards simulations "
-                              f"cannot be checkpointed yet")
+    le = getattr(sim, "lees_edwards", None)
+    sheared = le is not None and sim.engine.lees_edwards is not None
+    if type(nl) is not (LeesEdwardsNeighborList if sheared else NeighborList):
+        raise CheckpointError(f"save_checkpoint: a {type(nl).__name__} cannot be restored bit for bit")
     model_d = _describe(sim.model)
     if model_d is None:
         raise CheckpointError(f"save_checkpoint: {type(sim.model).__name__} has no to_dict()")
@@ -263,7 +271,8 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
         if d is None:
             raise CheckpointError(f"save_checkpoint: the external force {ext!r} has no to_dict()")
         forces.append(d)
-    hooks = [{"class": type(h).__name__, **(_describe(h) or {})} for h in getattr(sim, "drift_hooks", [])]
+    hooks = [{"class": type(h).__name__, **(_describe(h) or {})} for h in getattr(sim, "drift_hooks", [])
+             if not isinstance(h, LeesEdwards)]  # the Lees-Edwards hook is restored from its own entry
     ops = []
     for kind in ("writers", "loggers"):
         for op in getattr(sim, kind, []):
@@ -292,6 +301,9 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
             a["external_forces"] = json.dumps(forces, sort_keys=True)
             a["drift_hooks"] = json.dumps(hooks, sort_keys=True)
             a["meta"] = json.dumps(meta or {}, sort_keys=True)
+            if le is not None:
+                a["lees_edwards"] = json.dumps({"shear_rate": le.shear_rate, "active": bool(le.active),
+                                                "time": le.time, "crossings": int(le.crossings)})
             g = f.create_group("state")
             g["box"] = np.asarray(st.box.lengths, dtype=np.float64)
             for name in ("x", "v", "image", "mass", "id", "type"):
@@ -314,6 +326,9 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
             gn = f.create_group("engine")
             if nl.x_build64 is not None and nl.x_build64.shape[0] == n:
                 gn["x_build"] = nl.x_build64
+                if sheared:
+                    gn.attrs["le_shift_build"] = np.float64(nl._shift_build)
+                    gn["le_img_y_build"] = nl._img_y_build
             if sim.engine.virial is not None:
                 gn["virial"] = sim.engine.virial
                 gn.attrs["virial_step"] = np.int64(sim.engine.virial_step)
@@ -363,6 +378,7 @@ def read_checkpoint_info(path) -> dict:
     for k in ("model", "integrator", "operations", "meta", "frozen_types", "external_forces",
               "drift_hooks"):
         info[k] = json.loads(info.get(k, "[]"))
+    info["lees_edwards"] = json.loads(info["lees_edwards"]) if "lees_edwards" in info else None
     for k in ("step", "last_act", "n_builds", "format_version"):
         info[k] = int(info[k])
     info["seed"] = int(info["seed"])
@@ -410,7 +426,9 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
         x_build = gn["x_build"][()] if "x_build" in gn else None
         virial = gn["virial"][()] if "virial" in gn else None
         virial_step = int(gn.attrs["virial_step"]) if "virial_step" in gn.attrs else None
-        engine_arrays = {k: gn[k][()] for k in gn if k not in ("x_build", "virial")}
+        le_img_y_build = gn["le_img_y_build"][()] if "le_img_y_build" in gn else None
+        le_shift_build = float(gn.attrs["le_shift_build"]) if "le_shift_build" in gn.attrs else None
+        engine_arrays = {k: gn[k][()] for k in gn if k not in ("x_build", "virial", "le_img_y_build")}
     if info["drift_hooks"] and drift_hooks is None:
         raise CheckpointError(f"{os.fspath(path)}: the saved run had drift hooks "
                               f"{[h['class'] for h in info['drift_hooks']]}; pass drift_hooks=[...]")
@@ -424,9 +442,17 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
                   types=arrays["type"], type_names=type_names)
     state.extra.update({k: v.copy() for k, v in extra.items()})
     step = info["step"]
+    le = None
+    if info["lees_edwards"] is not None:
+        from ..lees_edwards import LeesEdwards
+        d = info["lees_edwards"]
+        le = LeesEdwards(d["shear_rate"], active=d["active"])
     # the constructor evaluates forces once (and sorts the particles); all of it is replaced below
     sim = Simulation(state, model, integrator, seed=info["seed"], skin=info["skin"],
-                     dt_policy="ignore", step=step)
+                     dt_policy="ignore", step=step, lees_edwards=le)
+    if le is not None:
+        le.set_time(info["lees_edwards"]["time"])
+        le.crossings = int(info["lees_edwards"]["crossings"])
     st = sim.state
     for name, arr in arrays.items():
         setattr(st, name, np.ascontiguousarray(arr))
@@ -443,7 +469,11 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
     nl = eng.nlist
     if x_build is not None:
         # the identical list: same positions, same (cell-sorted) order, no re-sort
-        nl.build(st.box, np.ascontiguousarray(x_build))
+        if le_shift_build is not None:  # sheared: the offset and the y images of the build
+            nl.build(st.box, np.ascontiguousarray(x_build), shift=le_shift_build)
+            nl._img_y_build = np.ascontiguousarray(le_img_y_build)
+        else:
+            nl.build(st.box, np.ascontiguousarray(x_build))
         nl.n_builds = info["n_builds"]
     else:
         nl.x_build = None  # rebuilt (and re-sorted) at the next step
@@ -456,8 +486,10 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
         sim._inv_m = 1.0 / st.mass
     # the saved forces already hold the external forces: attach them without adding them again
     sim.external_forces = list(external_forces)
-    if drift_hooks:
-        sim.drift_hooks = list(drift_hooks)
+    if drift_hooks:  # after the Lees-Edwards hook the constructor registered, as in the saved run
+        from ..lees_edwards import LeesEdwards
+        sim.drift_hooks = [h for h in sim.drift_hooks if h is le] + [
+            h for h in drift_hooks if not isinstance(h, LeesEdwards)]
     if nl.x_build is not None:
         eng.density(st)
     eng.virial, eng.virial_step = virial, virial_step

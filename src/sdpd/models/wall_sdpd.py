@@ -13,6 +13,15 @@ comes from their own density).  Wall-wall pairs give zero.  See :mod:`sdpd.walls
 
 aux columns: 0 = 1/d_i, 1 = P_i/d_i^2 (as IsothermalSDPD), 2 = s_i (distance to the nearer
 wall surface, > 0 fluid, -depth for wall particles; :meth:`sdpd.walls.Channel.signed_distance`).
+
+Curved and rotating walls (:class:`sdpd.wall_geometry.CurvedWalls`, ``walls.curved``) use
+:func:`curved_wall_pair`: the same with the rigid-rotation term of the wall's motion,
+
+    v_AB = beta (v_A - v_B - Omega x r_AB) + Omega x r_AB,
+
+(the extrapolation w_B = -(d_B/d_A) w_A of the fluid velocity relative to the wall's rigid motion
+u_w = U + Omega x (x - c); d_A, d_B the distances of A and B to the surface, as for planar walls),
+and aux columns 3-5 = Omega of a wall particle's wall (0 for fluid particles).
 """
 from __future__ import annotations
 
@@ -23,7 +32,7 @@ import numpy as np
 
 from .isothermal import IsothermalSDPD, isothermal_pair
 
-__all__ = ["WallSDPD", "wall_pair"]
+__all__ = ["WallSDPD", "wall_pair", "curved_wall_pair"]
 
 _BETA_MAX, _WALL_NOISE = 11, 12
 WALL_NOISE = {"fdt": 1.0, "none": 0.0}
@@ -51,6 +60,38 @@ def wall_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return w * cx, w * cy, w * cz, w * ex, w * ey, w * ez, wn * gx, wn * gy, wn * gz
 
 
+@nb.njit(cache=True, inline="always", fastmath=True)
+def curved_wall_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
+    """Pair force with Morris walls moving rigidly (rotation term) on i from j (contract:
+    sdpd.engine.templates); fluid-fluid pairs: the plain isothermal force."""
+    si = aux[i, 2]
+    sj = aux[j, 2]
+    beta = 1.0
+    w = 1.0
+    sn = 1.0
+    k = i  # the wall particle of a fluid-wall pair (a fluid particle's Omega columns are 0)
+    if si < 0.0 and sj < 0.0:
+        w = 0.0
+    elif si < 0.0:
+        beta = min(p[_BETA_MAX], 1.0 - si / max(sj, 1e-300))
+        sn = math.sqrt(beta) * p[_WALL_NOISE]
+    elif sj < 0.0:
+        beta = min(p[_BETA_MAX], 1.0 - sj / max(si, 1e-300))
+        sn = math.sqrt(beta) * p[_WALL_NOISE]
+        k = j
+    ox = aux[k, 3]
+    oy = aux[k, 4]
+    oz = aux[k, 5]
+    rx = oy * dz - oz * dy  # Omega x r_ij: u_w(x_i) - u_w(x_j) of the wall's rigid motion
+    ry = oz * dx - ox * dz
+    rz = ox * dy - oy * dx
+    cx, cy, cz, ex, ey, ez, gx, gy, gz = isothermal_pair(
+        p, aux, i, j, dx, dy, dz, r, beta * (vx - rx) + rx, beta * (vy - ry) + ry,
+        beta * (vz - rz) + rz, fk, key, sgn)
+    wn = w * sn
+    return w * cx, w * cy, w * cz, w * ex, w * ey, w * ez, wn * gx, wn * gy, wn * gz
+
+
 class WallSDPD(IsothermalSDPD):
     """Isothermal SDPD (spec Sec. 5) next to frozen-particle walls (spec Sec. 12, Morris).
 
@@ -58,8 +99,9 @@ class WallSDPD(IsothermalSDPD):
     ----------
     kernel, eos, eta, kT, zeta, noise, distribution
         As :class:`IsothermalSDPD`.
-    walls : sdpd.walls.Channel
-        Wall geometry and wall types (``signed_distance(state)``, ``wall_types``).
+    walls : sdpd.walls.Channel or sdpd.wall_geometry.CurvedWalls
+        Wall geometry and wall types (``signed_distance(state)``, ``wall_types``; curved walls
+        also ``angular_velocities(state)``, and select :func:`curved_wall_pair`).
     beta_max : float
         Cap of the Morris factor beta = 1 + d_B/d_A (default 1.5, Morris et al. 1997), >= 1.
     wall_noise : {"fdt", "none"}
@@ -80,6 +122,9 @@ class WallSDPD(IsothermalSDPD):
         if wall_noise not in WALL_NOISE:
             raise ValueError(f"WallSDPD: wall_noise must be one of {sorted(WALL_NOISE)}, got {wall_noise!r}")
         self.walls, self.beta_max, self.wall_noise = walls, beta_max, wall_noise
+        self.curved = bool(getattr(walls, "curved", False))
+        if self.curved:
+            self.pair_function = curved_wall_pair
 
     def parameters(self, dt: float) -> np.ndarray:
         p = np.zeros(13)
@@ -90,11 +135,14 @@ class WallSDPD(IsothermalSDPD):
 
     def particle_fields(self, state, d, out=None):
         n = d.shape[0]
-        if out is None or out.shape != (n, 3):
-            out = np.empty((n, 3))
+        k = 6 if self.curved else 3
+        if out is None or out.shape != (n, k):
+            out = np.empty((n, k))
         base = super().particle_fields(state, d, None)
         out[:, :2] = base
         out[:, 2] = self.walls.signed_distance(state)
+        if self.curved:
+            out[:, 3:6] = self.walls.angular_velocities(state)
         return out
 
     def to_dict(self) -> dict:
