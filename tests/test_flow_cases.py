@@ -65,7 +65,8 @@ def test_short_cli_run_writes_profile(tmp_path, name, capsys):
     prof = read_profile_csv(out / "profile.csv")
     case = loads_case(case_text(name))
     assert len(prof["centre"]) == case["profile"]["bins"]
-    for col in ("rho", "vx", "vx_err", "kT", "kT_err", "vx_exact"):
+    for col in ("rho", "vx", "vx_err", "kT", "kT_err", "vx_exact", "syx", "syx_err", "syx_cons", "syx_diss",
+                "sxx", "syy"):  # the stress profile has its pair part (Irving-Kirkwood)
         assert col in prof and np.all(np.isfinite(prof[col])), col
     # fluid density within a few per cent of rho0 in every slab
     assert np.all(np.abs(prof["rho"] - 1.0) < 0.1)

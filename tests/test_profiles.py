@@ -15,7 +15,7 @@ def test_profile_of_a_known_field(tmp_path):
     """Velocities u_x = y plus a known random spread: mean, kT and density per slab."""
     st = sdpd.fluid_state("square", [10, 40], 0.5, 2.0)
     rng = np.random.default_rng(1)
-    prof = ProfileLogger(axis=1, bins=4, period=1)
+    prof = ProfileLogger(axis=1, bins=4, period=1, pair_stress=False)  # a state only, no engine
     sig = 0.1
     for step in range(200):
         st.v[:, 0] = 1.0 + rng.normal(0, sig, st.N)
@@ -39,7 +39,7 @@ def test_profile_validation():
         ProfileLogger(axis=3)
     with pytest.raises(ValueError):
         ProfileLogger(bins=0)
-    prof = ProfileLogger(period=1)
+    prof = ProfileLogger(period=1, pair_stress=False)
     st = sdpd.fluid_state("square", 8, 1.0, 1.0)
     prof.act(_FakeSim(st, 0))
     with pytest.raises(ValueError):

@@ -155,9 +155,13 @@ trajectory_period = 200
 # rc = 3 Delta, Tait c0 = 10 and eta = 5 (nu = 5).  Peak speeds ~0.45-0.5 give Ma = 0.05 (spec
 # Sec. 11.1 / review Sec. 11: Ma < 0.1 keeps the density within ~0.25% of rho0) and Re = V H/nu
 # ~ 3 (laminar).  dt = 0.02 is 0.84 of the acoustic limit 0.25 Delta/(c0 + |v|max) = 0.0238 and
-# 0.8 of the viscous one 0.125 Delta^2/nu = 0.025.  kT = 0.001: thermal speed sqrt(kT/m) = 0.03,
-# 15x below the flow, so the profiles show both the flow and its noise.  threads = 1: a few
-# hundred particles are faster on one thread than on several.
+# 0.8 of the viscous one 0.125 Delta^2/nu = 0.025.  kT = 0 (deterministic): the profiles are
+# compared with the analytic ones at the input eta, which holds while the square start slides in
+# rows; thermal noise (even kT = 0.001, thermal speed 0.03) disorders the particle arrangement
+# within t ~ 100-300, and the disordered arrangement has an effective viscosity 5-7% above eta
+# (Lucy; the pressure forces carry ~9% of the shear stress), so noisy runs come out that much
+# slow (docs/walls-and-flows.md, "Thermal noise and the effective viscosity").  threads = 1: a
+# few hundred particles are faster on one thread than on several.
 _FLOW_COMMON = """\
 seed = 1
 threads = 1                  # small 2D system: one thread is fastest
@@ -173,7 +177,8 @@ rc_over_spacing = 3.0
 
 [model]
 eta = 5.0                    # nu = eta/rho0 = 5 [length^2/time]
-kT = 0.001                   # thermal speed 0.03
+kT = 0.0                     # deterministic; with --set model.kT=0.001 the disordered particles
+                             # give eta_eff ~ 1.05-1.07 eta (docs/walls-and-flows.md)
 
 [integrator]
 dt = 0.02                    # acoustic limit 0.0238, viscous 0.025
@@ -181,10 +186,7 @@ dt = 0.02                    # acoustic limit 0.0238, viscous 0.025
 
 _POISEUILLE2D = """\
 title = "2D Poiseuille channel (spec Sec. 13.6): H = 30 Delta between Morris no-slip walls, body force g = 0.02, v_max = g H^2/(8 nu) = 0.45"
-""" + _FLOW_COMMON.replace(
-    "kT = 0.001                   # thermal speed 0.03",
-    "kT = 0.0                     # deterministic (spec Sec. 13.6): within 0.5% (L2) of the parabola;\n"
-    "                             # with --set model.kT=0.001 it is ~3% low (docs/walls-and-flows.md)") + """\
+""" + _FLOW_COMMON + """\
 steps = 7500                 # t = 150 = 8 tau, tau = H^2/(pi^2 nu) = 18.2 (slowest start-up mode)
 
 [system]

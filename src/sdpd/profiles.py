@@ -1,5 +1,5 @@
 """Time-averaged profiles along an axis (SDPD-spec Secs. 13.6, 13.7): density, velocity,
-temperature and kinetic stress in slabs, with block-average error bars.
+temperature and stress (kinetic + pair, Irving-Kirkwood) in slabs, with block-average error bars.
 
     prof = ProfileLogger(axis=1, bins=30, period=10, types=[0])
     sim.loggers.append(prof)
@@ -12,19 +12,36 @@ Every ``period`` steps the logger bins the selected particles by position along 
 
     n, sum m, sum m v_a, sum m v_a v_b      (a, b = x, y, z)
 
-of that sample.  A result is formed over blocks of consecutive samples (``n_blocks``):
+of that sample and, with ``pair_stress`` (default), the slab's share W_k^{ab} of the pair virial
+sum r_ij^a f_ij^b, split into the conservative, dissipative and random forces.  A result is
+formed over blocks of consecutive samples (``n_blocks``):
 
     rho    = <sum m> / V_slab
     v_a    = sum m v_a / sum m                          (mass-weighted mean velocity)
     kT_a   = (sum m v_a^2 - (sum m v_a)^2/sum m) / n     (per component, about the slab's mean
     kT     = mean of kT_a over the D components          velocity: peculiar temperature)
-    s_ab   = -(sum m v_a v_b - (sum m v_a)(sum m v_b)/sum m) / V_slab   (kinetic stress)
+    K_ab   = sum m v_a v_b - (sum m v_a)(sum m v_b)/sum m              (peculiar kinetic part)
+    s_ab   = -(K_ab + W_ab) / V_slab                    (stress, columns sxx, sxy, ...)
 
 each block giving one value; the estimate is the mean of the blocks and its error the standard
 error of the block means (honest when a block is much longer than the correlation time;
-:func:`sdpd.analysis.block_average`).  The pair (virial) part of the stress per slab needs a
-per-particle virial that the engine does not produce; the total stress is the wall force
-(:class:`sdpd.walls.WallForceLogger`) or the box virial (``Simulation.thermo``).
+:func:`sdpd.analysis.block_average`).  The stress comes with its parts s_ab_kin = -K_ab / V_slab
+and s_ab_cons, s_ab_diss, s_ab_rand = -W_ab / V_slab of the conservative, dissipative and random
+pair forces (columns ``sxy_kin``, ``sxy_cons``, ...); without ``pair_stress`` only ``sxy_kin``.
+
+Pair part (Irving & Kirkwood 1950, segment convention; :mod:`sdpd.engine.slab_virial`): each
+pair's r_ij^a f_ij^b is shared among the slabs in proportion to the length of the segment r_j
+-> r_i inside each slab, which makes the slab stress the slab average of the method-of-planes
+stress (Todd, Evans & Daivis 1995).  The forces are the model's own pair forces of the step's
+force evaluation (at v~, with the step's noise, as the virial of ``Simulation.thermo``; spec
+Sec. 11.2), shared by the engine's slab-virial pass (:meth:`sdpd.engine.PairEngine.request_slab_virial`),
+so the slab sums W_k add up to the box virial when the slabs tile the box.  Every pair counts,
+whatever the ``types`` selection (fluid-wall pairs of a channel included, for the part of their
+segment inside [lo, hi)); the kinetic part and the other columns use the selected types only.
+External (body) forces are not stresses and do not enter.  For a flow u_x(y) along y slabs the
+shear stress is s_yx = -(x-momentum flux across y planes): eta du_x/dy in a Newtonian fluid.
+The ER-SDPD friction is not central (spec Sec. 9.1), so s_xy != s_yx.
+
 A flow gradient inside a slab adds (du/dy * width)^2 m/12 to kT: use slabs narrow enough.
 """
 from __future__ import annotations
@@ -37,6 +54,8 @@ import numpy as np
 __all__ = ["ProfileLogger", "read_profile_csv", "write_profile_table"]
 
 _COMP = "xyz"
+_NKIN = 14  # n, sum m, sum m v (3), sum m v v (9)
+_CATEGORIES = ("cons", "diss", "rand")  # pair virial categories of the engine (C, D, R)
 
 
 class ProfileLogger:
@@ -56,10 +75,13 @@ class ProfileLogger:
         Binned range [length]; default [0, L_axis).
     start_step : int
         Samples before this step are not stored (equilibration).
+    pair_stress : bool
+        Also bin the pair virial (needs a :class:`~sdpd.simulation.Simulation`; the first use
+        compiles the engine's slab-virial pass).  Default True.
     """
 
     def __init__(self, axis: int = 1, bins: int = 20, period: int = 10, types=None, lo=None, hi=None,
-                 start_step: int = 0):
+                 start_step: int = 0, pair_stress: bool = True):
         if axis not in (0, 1, 2):
             raise ValueError(f"ProfileLogger: axis must be 0, 1 or 2, got {axis!r}")
         if isinstance(bins, bool) or not isinstance(bins, int) or bins < 1:
@@ -69,8 +91,10 @@ class ProfileLogger:
         self.axis, self.bins, self.period = axis, bins, period
         self.types = None if types is None else tuple(int(t) for t in np.atleast_1d(types))
         self.lo, self.hi, self.start_step = lo, hi, int(start_step)
+        self.pair_stress = bool(pair_stress)
+        self._ncol = _NKIN + (27 if self.pair_stress else 0)
         self.steps: list = []
-        self._samples: list = []  # each (bins, 1 + 1 + 3 + 9)
+        self._samples: list = []  # each (bins, 1 + 1 + 3 + 9 [+ 27 pair virial])
         self._dim = None
         self._slab_volume = None
 
@@ -79,7 +103,34 @@ class ProfileLogger:
         hi = box.L[self.axis] if self.hi is None else float(self.hi)
         if not hi > lo:
             raise ValueError(f"ProfileLogger: need hi > lo, got [{lo}, {hi})")
+        if lo < 0.0 or hi > box.L[self.axis] * (1.0 + 1e-12):
+            raise ValueError(f"ProfileLogger: [{lo}, {hi}) must lie inside the box [0, {box.L[self.axis]})")
         return lo, hi
+
+    def _pair_virial(self, sim, lo, hi):
+        """(bins, 27) slab pair virial of the current step (module docstring).
+
+        From the step's own force evaluation when it collected it (the engine's request is this
+        logger's and the step's evaluation wanted the virial: every step at which a logger
+        acts); otherwise (the first sample, or another request active) from a re-evaluation at
+        the current velocities with the same pair noise, which leaves the engine's virial of the
+        step, and any other request, as they were."""
+        eng = sim.engine
+        req = (self.axis, float(lo), float(hi), self.bins)
+        if eng.slab_virial_request == req and eng.slab_virial_step == sim.step:
+            return eng.slab_virial.reshape(self.bins, 27).copy()
+        other = eng.slab_virial_request if eng.slab_virial_request != req else None
+        saved = (eng.virial, eng.virial_step, eng.slab_virial, eng.slab_virial_step)
+        eng.request_slab_virial(*req)
+        st = sim.state
+        f2 = None if getattr(sim, "f2", None) is None else np.empty_like(sim.f2)
+        sc = None if getattr(sim, "sc", None) is None else np.empty_like(sim.sc)
+        eng.forces(st, st.v, sim.step, sim.integrator.dt, sim.seed, np.empty_like(sim.f), True, f2, sc)
+        out = eng.slab_virial.reshape(self.bins, 27).copy()
+        eng.virial, eng.virial_step, eng.slab_virial, eng.slab_virial_step = saved
+        if other is not None:  # another logger's request stays active
+            eng.request_slab_virial(*other)
+        return out
 
     def act(self, sim):
         if sim.step < self.start_step:
@@ -96,13 +147,15 @@ class ProfileLogger:
         b = b[ok]
         m = st.mass[sel][ok]
         v = st.v[sel][ok]
-        out = np.zeros((self.bins, 14))
+        out = np.zeros((self.bins, self._ncol))
         out[:, 0] = np.bincount(b, minlength=self.bins)
         out[:, 1] = np.bincount(b, weights=m, minlength=self.bins)
         for a in range(3):
             out[:, 2 + a] = np.bincount(b, weights=m * v[:, a], minlength=self.bins)
             for c in range(3):
                 out[:, 5 + 3 * a + c] = np.bincount(b, weights=m * v[:, a] * v[:, c], minlength=self.bins)
+        if self.pair_stress:
+            out[:, _NKIN:] = self._pair_virial(sim, lo, hi)
         self.steps.append(sim.step)
         self._samples.append(out)
 
@@ -118,7 +171,7 @@ class ProfileLogger:
         a = np.array(keep)
         bl = a.shape[0] // n_blocks
         a = a[a.shape[0] - bl * n_blocks:]
-        return a.reshape(n_blocks, bl, self.bins, 14).sum(axis=1), bl  # (blocks, bins, 14)
+        return a.reshape(n_blocks, bl, self.bins, self._ncol).sum(axis=1), bl  # (blocks, bins, ncol)
 
     def result(self, start_step: int = 0, n_blocks: int = 10) -> dict:
         """Profiles with standard errors from ``n_blocks`` blocks of samples (module docstring)."""
@@ -126,7 +179,7 @@ class ProfileLogger:
         n, M = S[..., 0], S[..., 1]
         with np.errstate(invalid="ignore", divide="ignore"):
             P = S[..., 2:5]
-            MV = S[..., 5:].reshape(S.shape[0], self.bins, 3, 3)
+            MV = S[..., 5:_NKIN].reshape(S.shape[0], self.bins, 3, 3)
             vel = P / M[..., None]
             cov = MV - P[..., :, None] * P[..., None, :] / M[..., None, None]
             kTa = np.stack([cov[..., a, a] / n for a in range(3)], -1)
@@ -138,6 +191,16 @@ class ProfileLogger:
             q[f"kT{_COMP[a]}"] = kTa[..., a]
         q["kT"] = kTa[..., :D].mean(-1)
         q["sxy_kin"] = stress[..., 0, 1]
+        if self.pair_stress:
+            Wc = -S[..., _NKIN:].reshape(S.shape[0], self.bins, 3, 3, 3) / (bl * self._slab_volume)
+            total = stress + Wc.sum(axis=2)
+            for a in range(D):
+                for c in range(D):
+                    ab = _COMP[a] + _COMP[c]
+                    q[f"s{ab}"] = total[..., a, c]
+                    q[f"s{ab}_kin"] = stress[..., a, c]
+                    for k, cat in enumerate(_CATEGORIES):
+                        q[f"s{ab}_{cat}"] = Wc[..., k, a, c]
         out = {}
         for k, arr in q.items():
             out[k] = np.nanmean(arr, axis=0)

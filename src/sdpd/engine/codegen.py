@@ -108,7 +108,8 @@ def _split(func):
     return f.__module__, f.__name__
 
 
-def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lees_edwards=False):
+def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lees_edwards=False,
+                   slab_virial=False):
     """Return (density_pass, force_pass, force_pass_virial) with the given compiled plug-ins inlined.
 
     ``kernel_w`` and ``kernel_f`` are module-level numba functions of the scaled radius u = r/h
@@ -118,6 +119,8 @@ def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lee
     ``n_scalar`` and ``split``: the model's force-pass extensions (see :mod:`sdpd.engine.templates`).
     ``lees_edwards``: generate the sheared-boundary variant (``templates.specialise_lees_edwards``;
     the passes then take L as the 5-vector (L_x, L_y, L_z, delta, gamma-dot L_y)).
+    ``slab_virial``: also return the fourth function, ``force_pass_slab_virial`` (the pair
+    virial shared among slabs, :mod:`sdpd.engine.slab_virial`), from the same module.
     """
     kw_mod, kw = _split(kernel_w)
     kf_mod, kf = _split(kernel_f)
@@ -130,4 +133,6 @@ def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lee
     dens = load_generated(spec(templates.DENSITY_TEMPLATE.format(KW_MOD=kw_mod, KW=kw), dim), (kernel_w,))
     force = load_generated(spec(templates.render_force_module(
         {"KF_MOD": kf_mod, "KF": kf, "PAIR_MOD": pm, "PAIR": pn}, n_scalar, split), dim), (kernel_f, pair))
+    if slab_virial:
+        return dens.density_pass, force.force_pass, force.force_pass_virial, force.force_pass_slab_virial
     return dens.density_pass, force.force_pass, force.force_pass_virial

@@ -1,6 +1,6 @@
 """PairEngine: the explicit passes of one force evaluation (SDPD-spec Sec. 5.3).
 
-    1. neighbours   rebuild the Verlet half list if a particle moved more than skin/2
+    1. neighbours   rebuild the Verlet half list once the two largest displacements sum to the skin
                     (the state is then re-sorted by cell; see :mod:`sdpd.neighbors`)
     2. density      d_i = sum_j W_ij, self term included
     3. fields       per-particle aux (e.g. d_i, P_i/d_i^2) from the model
@@ -60,6 +60,11 @@ class PairEngine:
         self.aux = None
         self.virial = None  # (3, 3, 3): category (C, D, R), a, b
         self.virial_step = None  # the step the virial belongs to
+        # optional slab-resolved pair virial (request_slab_virial); off by default
+        self._slab_request = None  # (axis, lo, hi, bins)
+        self._slab_pass = None
+        self.slab_virial = None  # (bins, 3, 3, 3): slab, category (C, D, R), a, b
+        self.slab_virial_step = None
 
     # ------------------------------------------------------------------ neighbours
     def update_neighbors(self, state, carried=()):
@@ -86,6 +91,40 @@ class PairEngine:
         if self.lees_edwards is None:
             return state.box.L
         return self.lees_edwards.pass_vector(state.box)
+
+    # ------------------------------------------------------------------ slab virial
+    def request_slab_virial(self, axis, lo, hi, bins):
+        """From now on, every force evaluation that collects the virial (``want_virial``) also
+        shares the pair virial among ``bins`` slabs of [lo, hi) along ``axis`` (Irving-Kirkwood
+        segment convention, :mod:`sdpd.engine.slab_virial`) into :attr:`slab_virial`
+        ((bins, 3, 3, 3): slab, category C/D/R, a, b; sum r_ij^a f_ij^b, not divided by a volume)
+        and :attr:`slab_virial_step`.  ``None`` for ``axis`` cancels the request.
+
+        Such evaluations run a third variant of the force pass (same forces, same noise; compiled
+        on first use); evaluations without ``want_virial`` and the default passes are unchanged.
+        Requires 0 <= lo < hi <= L_axis (checked at the evaluation).
+        """
+        if axis is None:
+            self._slab_request = None
+            return
+        if axis not in (0, 1, 2):
+            raise ValueError(f"request_slab_virial: axis must be 0, 1 or 2, got {axis!r}")
+        if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 1:
+            raise ValueError(f"request_slab_virial: bins must be an integer >= 1, got {bins!r}")
+        lo, hi = float(lo), float(hi)
+        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+            raise ValueError(f"request_slab_virial: need finite lo < hi, got [{lo}, {hi})")
+        self._slab_request = (int(axis), lo, hi, int(bins))
+        if self._slab_pass is None:
+            k = self.model.kernel
+            self._slab_pass = compile_passes(k.shape_w, k.shape_f, self.model.pair_function, k.dim,
+                                             self.n_scalar, self.split, self.lees_edwards is not None,
+                                             slab_virial=True)[3]
+
+    @property
+    def slab_virial_request(self):
+        """(axis, lo, hi, bins) of the active request, or None."""
+        return self._slab_request
 
     # ------------------------------------------------------------------ passes
     def density(self, state):
@@ -124,10 +163,23 @@ class PairEngine:
                                  f"shape ({n}, {self.n_scalar})")
         else:
             sc = self._dummy_sc
-        fp = self._force_pass_virial if want_virial else self._force_pass
-        fp(state.x, v, state.id, self.aux, p, self._box_vector(state), np.uint64(seed), np.uint64(step),
-           nl.slab_start, nl.phase_slabs, nl.phase_ptr, nl.start, nl.neighbors, k.rc ** 2, k.f_norm,
-           k.inv_h, f, f2, sc, vir)
+        args = (state.x, v, state.id, self.aux, p, self._box_vector(state), np.uint64(seed), np.uint64(step),
+                nl.slab_start, nl.phase_slabs, nl.phase_ptr, nl.start, nl.neighbors, k.rc ** 2, k.f_norm,
+                k.inv_h, f, f2, sc, vir)
+        if want_virial and self._slab_request is not None:
+            axis, lo, hi, bins = self._slab_request
+            La = float(state.box.L[axis])
+            if lo < 0.0 or hi > La * (1.0 + 1e-12):
+                raise ValueError(f"slab virial: range [{lo}, {hi}) must lie inside [0, {La}) along axis {axis}")
+            sv = np.zeros((nl.n_slab, bins, 27))
+            svg = np.array([axis, lo, (hi - lo) / bins, bins, La])
+            self._slab_pass(*args, sv, svg)
+            self.slab_virial = sv.sum(axis=0).reshape(bins, 3, 3, 3)
+            self.slab_virial_step = step
+        elif want_virial:
+            self._force_pass_virial(*args)
+        else:
+            self._force_pass(*args)
         if want_virial:
             self.virial = vir.sum(axis=0).reshape(3, 3, 3)
             self.virial_step = step

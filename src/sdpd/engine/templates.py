@@ -25,6 +25,12 @@ Optional extensions, declared by the model (``PairModel.scalar_channels``, ``spl
   ``sc[j, k]``.  Any symmetry (even, odd or neither in i <-> j) is the model's business.
 * ``split_forces = True``: the conservative part goes to ``f`` and the dissipative + random part
   to ``f2`` (integrators that treat the reversible part separately need both).
+
+The force module holds the body three times (:func:`render_force_module`): ``force_pass``,
+``force_pass_virial`` (box virial) and ``force_pass_slab_virial`` (box virial plus the pair
+virial shared among slabs along an axis for stress profiles, Irving-Kirkwood segment
+convention; :mod:`sdpd.engine.slab_virial`).  The third differs from the second only by the
+deposit call at the ``#SLAB_VIRIAL`` marker, so its forces are the same bit for bit.
 """
 
 DENSITY_TEMPLATE = '''\
@@ -80,6 +86,7 @@ import numpy as np
 from {KF_MOD} import {KF} as _kf
 from {PAIR_MOD} import {PAIR} as _pair
 from sdpd.noise import pair_hash as _pair_hash, step_key as _step_key
+from sdpd.engine.slab_virial import deposit_segment as _deposit_segment
 
 
 '''
@@ -171,6 +178,7 @@ def {NAME}(x, v, ids, aux, p, L, seed, step, slab_start, phase_slabs, phase_ptr,
                             virial[s, 24] += d2 * g0
                             virial[s, 25] += d2 * g1
                             virial[s, 26] += d2 * g2
+                            #SLAB_VIRIAL
                         #VIRIAL_END
                 #STORE
 '''
@@ -218,18 +226,46 @@ def _fill_extensions(body: str, n_scalar: int, split: bool) -> str:
     return body.replace("#RET_EXTRA", ret)
 
 
+_SLAB_MARK = "                            #SLAB_VIRIAL\n"
+
+# the slab-virial variant: i's coordinate and the pair separation along the profile axis
+# svg[0], then the Irving-Kirkwood segment deposit (sdpd.engine.slab_virial)
+_SLAB_DEPOSIT = """\
+                            ya = xi0 if sv_axis == 0 else (xi1 if sv_axis == 1 else xi2)
+                            da = d0 if sv_axis == 0 else (d1 if sv_axis == 1 else d2)
+                            _deposit_segment(sv, s, ya, da, svg, d0, d1, d2, c0, c1, c2,
+                                             e0, e1, e2, g0, g1, g2)
+"""
+
+
 def render_force_module(names: dict, n_scalar: int = 0, split: bool = False) -> str:
-    """Source of the force module: the body twice, as ``force_pass`` (no virial) and
-    ``force_pass_virial`` (accumulating the virial), from the one body above, with the model's
-    extensions (``n_scalar`` scalar channels, ``split`` force arrays) filled in."""
+    """Source of the force module: the body three times, from the one body above, with the
+    model's extensions (``n_scalar`` scalar channels, ``split`` force arrays) filled in:
+
+    * ``force_pass`` (no virial),
+    * ``force_pass_virial`` (accumulating the box virial),
+    * ``force_pass_slab_virial`` (the box virial plus, in ``sv`` (n_slab, bins, 27), the pair
+      virial shared among slabs along an axis; two extra arguments ``sv, svg`` with
+      ``svg = (axis, lo, width, bins, L_axis)``; :mod:`sdpd.engine.slab_virial`).  It is
+      compiled only when first called (``PairEngine.request_slab_virial``).
+    """
     body = _fill_extensions(FORCE_BODY, int(n_scalar), bool(split))
     plain, rest = body.split("                        #VIRIAL_BEGIN\n")
     _, tail = rest.split("                        #VIRIAL_END\n")
     no_virial = plain + tail
     with_virial = body.replace("#VIRIAL_BEGIN\n", "\n").replace("#VIRIAL_END\n", "\n")
+    assert _SLAB_MARK in with_virial, "template changed: update render_force_module"
+    slab = with_virial.replace(_SLAB_MARK, _SLAB_DEPOSIT)
+    sig = "rc2, f_norm, inv_h, f, f2, sc, virial):\n"
+    assert sig in slab, "template changed: update render_force_module"
+    slab = slab.replace(sig, "rc2, f_norm, inv_h, f, f2, sc, virial, sv, svg):\n", 1)
+    slab = slab.replace("    virial[:, :] = 0.0\n",
+                        "    virial[:, :] = 0.0\n    sv[:, :, :] = 0.0\n    sv_axis = int(svg[0])\n", 1)
+    with_virial = with_virial.replace(_SLAB_MARK, "")
     head = FORCE_HEADER.format(**names)
     return (head + no_virial.replace("{NAME}", "force_pass") + "\n\n"
-            + with_virial.replace("{NAME}", "force_pass_virial"))
+            + with_virial.replace("{NAME}", "force_pass_virial") + "\n\n"
+            + slab.replace("{NAME}", "force_pass_slab_virial"))
 
 
 def specialise_dimension(src: str, dim: int) -> str:
