@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as hst
 
 from sdpd.cli import main
-from sdpd.config import EOS_PARAMS, SCHEMA, TOP, CaseError, _toml_value, loads_case
+from sdpd.config import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, _toml_value, loads_case
 
 VALID = {
     "seed": 3, "threads": 1,
@@ -21,11 +21,19 @@ VALID = {
     "output": {"thermo_period": 5, "trajectory_period": 0},
 }
 
+# the keys of an entry of an array of tables ([[walls.cylinder]]) are mutated on a valid case with
+# one such entry: a solid rod (sphere) of radius 2 in the 7^3 box (rc = 3; an obstacle needs L > 2 R)
+ARRAY_BASE = {"cylinder": {"radius": 2.0, "fluid": "outside"}, "sphere": {"radius": 2.0}}
+ENTRY_TABLES = [f"{t}.{a}[0]" for t, arrays in ARRAY_TABLES.items() for a in arrays]
+
 ALL_KEYS = {**{("", k): key for k, key in TOP.items()},
             **{(t, k): key for t, keys in SCHEMA.items() for k, key in keys.items()},
-            **{("eos", k): key for k, key in EOS_PARAMS["tait"].items()}}
+            **{("eos", k): key for k, key in EOS_PARAMS["tait"].items()},
+            **{(f"{t}.{a}[0]", k): key for t, arrays in ARRAY_TABLES.items() for a, keys in arrays.items()
+               for k, key in keys.items()}}
 KNOWN_NAMES = set(TOP) | set(SCHEMA) | {k for keys in SCHEMA.values() for k in keys} \
-    | {k for p in EOS_PARAMS.values() for k in p}
+    | {k for p in EOS_PARAMS.values() for k in p} \
+    | {n for arrays in ARRAY_TABLES.values() for a, keys in arrays.items() for n in [a, *keys]}
 
 
 def toml_value(v):
@@ -61,8 +69,16 @@ def copy_valid():
     return {k: dict(v) if isinstance(v, dict) else v for k, v in VALID.items()}
 
 
+def with_wall_entry(data, array):
+    """``data`` with walls.type = "curved" and one valid [[walls.<array>]] entry; returns the entry."""
+    data["walls"] = {"type": "curved", array: [dict(ARRAY_BASE[array])]}
+    return data["walls"][array][0]
+
+
 def put(data, table, key, value):
-    if table:
+    if "[" in table:  # "walls.cylinder[0]": a key of the entry of a valid curved-wall case
+        with_wall_entry(data, table.split("[")[0].split(".")[1])[key] = value
+    elif table:
         data.setdefault(table, {})[key] = value
     else:
         data[key] = value
@@ -80,6 +96,9 @@ other_types = {
     "str": hst.one_of(hst.integers(), hst.floats(allow_nan=False), hst.booleans(),
                       hst.lists(hst.integers(), max_size=2)),
     "bool": hst.one_of(hst.integers(), hst.text(max_size=5), hst.floats(allow_nan=False)),
+    "floats": hst.one_of(hst.floats(allow_nan=False), hst.integers(), hst.text(max_size=5), hst.booleans(),
+                         hst.just([]), hst.lists(hst.text(max_size=2), min_size=1, max_size=3),
+                         hst.lists(hst.booleans(), min_size=1, max_size=3)),
 }
 
 
@@ -90,7 +109,7 @@ def bad_cases(draw):
     kind = draw(hst.sampled_from(["unknown", "type", "range", "choice", "nonfinite", "physics",
                                   "table", "syntax"]))
     if kind == "unknown":
-        table = draw(hst.sampled_from([""] + list(SCHEMA)))
+        table = draw(hst.sampled_from([""] + list(SCHEMA) + ENTRY_TABLES))
         name = draw(names)
         put(data, table, name, draw(hst.one_of(hst.integers(), hst.text(max_size=4))))
         return to_toml(data), f"{table}.{name}" if table else name
@@ -134,7 +153,38 @@ def bad_cases(draw):
         put(data, table, key, value)
         return to_toml(data), f"{table}.{key}" if table else key
     if kind == "physics":
-        which = draw(hst.sampled_from(["rc", "zeta", "dim", "box", "both_rc", "n_len", "dir"]))
+        which = draw(hst.sampled_from(["rc", "zeta", "dim", "box", "both_rc", "n_len", "dir", "wall_radius",
+                                       "wall_missing_radius", "wall_center", "wall_thin", "wall_type",
+                                       "wall_sphere_2d", "wall_axis_2d", "wall_none"]))
+        if which.startswith("wall_"):
+            array = draw(hst.sampled_from(sorted(ARRAY_BASE)))
+            entry = with_wall_entry(data, array)
+            p = f"walls.{array}[0]"
+            if which == "wall_radius":  # the obstacle does not fit the 7^3 box (needs L > 2 R)
+                entry["radius"] = draw(hst.floats(3.5, 1e3))
+                return to_toml(data), f"{p}.radius"
+            if which == "wall_missing_radius":
+                del entry["radius"]
+                return to_toml(data), f"{p}.radius"
+            if which == "wall_center":  # 3D: three numbers
+                entry["center"] = draw(hst.lists(hst.floats(0, 7), min_size=1, max_size=5)
+                                       .filter(lambda xs: len(xs) != 3))
+                return to_toml(data), f"{p}.center"
+            if which == "wall_thin":  # thinner than rc = 3
+                entry["thickness"] = draw(hst.floats(1e-3, 2.99))
+                return to_toml(data), f"{p}.thickness"
+            if which == "wall_type":  # entries without walls.type = "curved"
+                data["walls"]["type"] = draw(hst.sampled_from(["none", "channel"]))
+                return to_toml(data), f"walls.{array}"
+            if which == "wall_none":  # walls.type = "curved" without an entry
+                data["walls"] = {"type": "curved"}
+                return to_toml(data), "walls.type"
+            data["system"] = {"lattice": "square", "n": 12}
+            if which == "wall_sphere_2d":  # spheres are 3D only
+                with_wall_entry(data, "sphere")
+                return to_toml(data), "walls.sphere[0]"
+            with_wall_entry(data, "cylinder")["axis"] = draw(hst.sampled_from([0, 1]))  # 2D: z only
+            return to_toml(data), "walls.cylinder[0].axis"
         if which == "rc":  # support radius not larger than the spacing
             data["kernel"] = {"rc_over_spacing": draw(hst.floats(1e-3, 1.0))}
             return to_toml(data), "kernel.rc_over_spacing"
@@ -167,6 +217,10 @@ def bad_cases(draw):
 
 def test_the_valid_base_case_is_valid():
     loads_case(to_toml(VALID))  # so every failure below comes from the mutation
+    for array in ARRAY_BASE:
+        data = copy_valid()
+        with_wall_entry(data, array)
+        loads_case(to_toml(data))
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])

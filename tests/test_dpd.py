@@ -3,8 +3,9 @@
 Reference numbers from LAMMPS 22 Jul 2025 (``pair_style dpd``, fix nve = velocity Verlet with
 lambda = 1/2, Gaussian noise), shared/peers/README.md and the runs recorded below:
 rho = 3, a = 25, gamma = 4.5, k_B T = 1, r_c = 1:
-  dt = 0.01: T = 1.0035 +- 0.0007, P = 23.690 +- 0.005 (N = 24,000);
-  dt = 0.04: T = 1.0281 +- 0.0004, P = 23.841.
+  dt = 0.01: T = 1.0035 +- 0.0007, P = 23.690 +- 0.005 (N = 24,000, peers);
+             T = 1.00487 +- 0.00031 (N = 3000, L = 10, 16 seeds; docs/dpd.md deck);
+  dt = 0.04: T = 1.0281 +- 0.0004, P = 23.841 (peers); T = 1.02822 +- 0.00046 (L = 10, 4 seeds).
 """
 import math
 
@@ -142,31 +143,71 @@ def test_equation_of_state_groot_warren():
     assert math.isnan(th[0]["rho_std"]) and th[0]["rho_mean"] == pytest.approx(sim.state.N / 512.0)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("dt, lam", [
-    pytest.param(0.01, 0.5, marks=pytest.mark.xfail(
-        strict=False, reason="open (issue 4): measured +0.68 +- 0.11% at dt = 0.01 against the 0.5% "
-        "asked (LAMMPS +0.35%); the bias scales linearly from dt = 0.04, where it equals LAMMPS's")),
-    (0.04, 0.5)])
-def test_temperature_time_step(dt, lam):
-    """T_kin at dt = 0.01 within 0.5% of k_B T; at dt = 0.04 the drift is reported and must not
-    exceed LAMMPS's +2.8% (T = 1.0281 +- 0.0004, same integrator: velocity Verlet, lambda = 1/2).
+# T_kin/k_BT - 1 of LAMMPS (pair_style dpd, fix nve: velocity Verlet, lambda = 1/2) in the box and
+# protocol of mean_temperature (L = 10, N = 3000, random start, 5 time units of equilibration,
+# T_kin every 10 steps for 150 time units), mean +- standard error over seeds; deck and commands
+# in docs/dpd.md ("Kinetic temperature against the time step").
+LAMMPS_T_BIAS = {0.01: (0.00487, 0.00031), 0.04: (0.02822, 0.00046)}
 
-    N = 3000, 150 time units: the error from 20 blocks is ~1.5e-3 (the slow hydrodynamic modes
-    of the momentum-conserving thermostat make the integrated correlation time of T_kin ~1 time
-    unit; measured block errors 0.004 for 20 time units)."""
-    sim = gw_sim(10.0, dt, seed=3)
-    sim.run(int(round(5.0 / dt)))
-    T = []
-    for _ in range(int(round(150.0 / dt)) // 10):
-        sim.run(10)
-        T.append(sdpd.observables.kinetic_temperature(sim.state))
-    Tm, Terr, _ = block_average(T, 20)
-    print(f"dt = {dt}, lambda = {lam}: T_kin/kT - 1 = {Tm - 1:+.4f} +- {Terr:.4f}")
-    if dt == 0.01:
-        assert abs(Tm - 1.0) < 0.005
-    else:
-        assert Tm - 1.0 < 0.028
+
+def mean_temperature(dt, lam, seeds, t_eq=5.0, t_run=150.0):
+    """Mean T_kin/k_BT - 1 over independent runs (N = 3000, L = 10) and its standard error: each
+    run's error from 20 blocks of 7.5 time units (much longer than the ~0.5 time-unit
+    correlation time of T_kin), combined as sqrt(sum err_i^2)/n.  The block errors are honest:
+    their mean, 0.00125 at dt = 0.01, equals the scatter of the run means between 54 runs of
+    three codes/noises (0.00111) (docs/dpd.md)."""
+    means, errs = [], []
+    for seed in seeds:
+        sim = gw_sim(10.0, dt, seed=seed, lam=lam)
+        sim.run(int(round(t_eq / dt)))
+        T = []
+        for _ in range(int(round(t_run / dt)) // 10):
+            sim.run(10)
+            T.append(sdpd.observables.kinetic_temperature(sim.state))
+        m, e, _ = block_average(T, 20)
+        means.append(m - 1.0)
+        errs.append(e)
+    return float(np.mean(means)), float(np.sqrt(np.sum(np.square(errs)))) / len(seeds), means
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dt, seeds", [(0.01, (1, 2, 3, 4)), (0.04, (1, 2, 3, 4, 5, 6, 7, 8))])
+def test_temperature_bias_matches_lammps(dt, seeds):
+    """Velocity Verlet (lambda = 1/2) heats DPD by O(dt): T_kin/k_BT - 1 = a dt + b dt^2 with
+    a = 0.40 +- 0.02, b = 7.5 +- 0.5 (fit to LAMMPS and sdpd at dt = 0.005-0.04, docs/dpd.md), i.e.
+    +0.47% at dt = 0.01 and +2.8% at dt = 0.04 -- in LAMMPS as here, since it is the scheme's bias,
+    not an implementation's.  The test asserts that our bias equals LAMMPS's in the same box and
+    protocol, two-sided within 3 combined standard errors (dt = 0.01, 4 runs: sqrt(0.0006^2 +
+    0.0003^2) = 0.0007 -> 0.002; dt = 0.04, 8 runs: sqrt(0.00046^2 + 0.00046^2) -> 0.002), so a
+    defect in the thermostat (prefactor, velocity at which F^D is taken, noise correlations)
+    larger than ~0.2% of k_BT fails it.  At dt = 0.04 it is thereby "no worse than LAMMPS's
+    +2.8%" within that error; the drift is printed.
+
+    The issue's "within 0.5% at dt = 0.01" cannot be asserted at lambda = 1/2: the bias there is
+    +0.488 +- 0.023% (24 seeds; LAMMPS +0.487 +- 0.031%, 16 seeds), at the bound itself.  It holds
+    with Groot & Warren's lambda = 0.65: test_temperature_within_half_percent_groot_warren_lambda.
+    """
+    bias, err, runs = mean_temperature(dt, 0.5, seeds)
+    ref, ref_err = LAMMPS_T_BIAS[dt]
+    tol = 3.0 * math.hypot(err, ref_err)
+    print(f"dt = {dt}, lambda = 0.5: T_kin/kT - 1 = {bias:+.5f} +- {err:.5f} (runs {np.round(runs, 5)}); "
+          f"LAMMPS {ref:+.5f} +- {ref_err:.5f}; tolerance {tol:.5f}")
+    assert abs(bias - ref) < tol
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dt, seeds", [(0.01, (1, 2)), (0.04, (1, 2, 3, 4))])
+def test_temperature_within_half_percent_groot_warren_lambda(dt, seeds):
+    """T_kin at dt = 0.01 within 0.5% of k_BT (issue 4), with the DPD velocity Verlet of Groot &
+    Warren, J. Chem. Phys. 107, 4423 (1997), at their lambda = 0.65 (the force-evaluation
+    velocity v + lambda dt f/m), which cancels the O(dt) heating of lambda = 1/2 at this state
+    point: measured +0.04 +- 0.04% at dt = 0.01 (8 seeds) and +0.10 +- 0.04% at dt = 0.04 (4).
+    The cancellation is specific to the state point and gamma (GW tuned lambda for rho = 3,
+    sigma = 3); LAMMPS's fix nve has no lambda.  One run's error is 0.0012-0.0013 (block
+    errors), so the bound 0.005 is > 5 standard errors of the mean from the expected value."""
+    bias, err, runs = mean_temperature(dt, 0.65, seeds)
+    print(f"dt = {dt}, lambda = 0.65: T_kin/kT - 1 = {bias:+.5f} +- {err:.5f} (runs {np.round(runs, 5)})")
+    assert abs(bias) < 0.005
 
 
 @pytest.mark.slow

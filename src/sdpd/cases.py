@@ -9,7 +9,7 @@ viscosity nu = eta/rho0 = 1; dt is 0.13 of the acoustic limit 0.25 Delta/c0 (spe
 """
 from __future__ import annotations
 
-__all__ = ["CASES", "DEFAULT_CASE", "FLOW_CASES", "case_text", "case_summary"]
+__all__ = ["CASES", "DEFAULT_CASE", "FLOW_CASES", "CURVED_WALL_CASES", "case_text", "case_summary"]
 
 DEFAULT_CASE = "liquid3d"
 
@@ -291,6 +291,71 @@ CASES = {"liquid3d": _LIQUID3D, "liquid2d": _LIQUID2D, "smoke": _SMOKE, "thermal
 CASES.update({"poiseuille2d": _POISEUILLE2D, "couette2d": _COUETTE2D,
               "reverse_poiseuille2d": _REVERSE_POISEUILLE2D, "shear2d": _SHEAR2D})
 FLOW_CASES = ("poiseuille2d", "couette2d", "reverse_poiseuille2d", "shear2d")
+
+# ---------------------------------------------------------------- curved walls (docs/walls-and-flows.md)
+# Circular Couette flow between coaxial cylinders (sdpd.wall_geometry), in the lattice units of the
+# flow cases above: Delta = 1, rho0 = 1, Lucy rc = 3 Delta, Tait c0 = 10, eta = 5 (nu = 5), dt = 0.02,
+# kT = 0 (deterministic).  Inner solid cylinder R1 = 8 rotating at omega1 = 0.0625 (rim speed 0.5,
+# Ma = 0.05, Re = 0.5 x 12/5 = 1.2), outer cylinder R2 = 20 at rest: the steady profile is
+# u_theta = A r + B/r (sdpd.wall_geometry.taylor_couette_velocity), A = -omega1 R1^2/(R2^2 - R1^2)
+# = -0.0119, B = omega1 R1^2 R2^2/(R2^2 - R1^2) = 4.76; torque on the outer cylinder 4 pi eta B = 299.
+# Measured: u_theta within 2.4% (relative L2, 12 rings) of it; ~2 s on one thread.
+_TAYLOR_COUETTE2D = """\
+title = "2D circular (Taylor-) Couette flow: inner cylinder R1 = 8 Delta rotating at omega1 = 0.0625 (rim speed 0.5), outer R2 = 20 Delta at rest; u_theta = A r + B/r"
+seed = 1
+threads = 1                  # ~2,100 particles: one thread is fastest
+
+[system]
+lattice = "square"           # cut by the two cylinders: fluid ring, solid inner disc, outer annulus
+n = 54                       # box 54 Delta >= 2 (R2 + 2 rc) = 52: the outer wall annulus fits
+spacing = 1.0
+rho0 = 1.0
+
+[eos]
+type = "tait"
+c0 = 10.0                    # Ma = 0.5/10 = 0.05
+gamma = 7.0
+
+[kernel]
+name = "lucy"
+rc_over_spacing = 3.0        # the gap R2 - R1 = 12 Delta = 4 rc
+
+[model]
+eta = 5.0                    # nu = 5
+kT = 0.0                     # deterministic
+
+[integrator]
+dt = 0.02                    # acoustic limit 0.028, viscous 0.025
+steps = 1500                 # t = 30 = 10 tau, tau = (gap/pi)^2/nu = 2.92 (slowest start-up mode)
+
+[walls]
+type = "curved"
+force_period = 10            # wall_forces.csv and wall_torques.csv (Tz_outer -> 4 pi eta B = 299)
+
+[[walls.cylinder]]
+name = "inner"
+radius = 8.0                 # R1; centre: the box centre
+fluid = "outside"            # an obstacle: a solid disc, the fluid around it
+angular_velocity = 0.0625    # omega1 [1/time], counter-clockwise
+
+[[walls.cylinder]]
+name = "outer"
+radius = 20.0                # R2
+fluid = "inside"             # a circular channel: wall annulus R2 .. R2 + 2 rc
+angular_velocity = 0.0
+
+[profile]
+bins = 12                    # rings of 1 Delta from R1 to R2 (radial_profile.csv)
+start_fraction = 0.6         # averaged over t = 6 .. 10 tau
+
+[output]
+dir = "sdpd-output-taylor-couette"
+thermo_period = 50
+trajectory_period = 500
+"""
+
+CASES["taylor_couette2d"] = _TAYLOR_COUETTE2D
+CURVED_WALL_CASES = ("taylor_couette2d",)
 
 
 def case_text(name: str) -> str:

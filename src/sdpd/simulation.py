@@ -107,12 +107,12 @@ class Simulation:
     # ------------------------------------------------------------------ core
     def _compute_forces(self, use_vt, want_virial):
         st = self.state
-        carried = (self.f,) if self._vt is None else (self.f, self._vt)
+        # f is overwritten by the force pass below, so only the predicted velocity travels
+        carried = () if self._vt is None else (self._vt,)
         moved = self.engine.update_neighbors(st, carried=carried)
         if moved is not None:
-            self.f = moved[0]
             if self._vt is not None:
-                self._vt = moved[1]
+                self._vt = moved[0]
             self._inv_m = self._inverse_masses()
         v = self._vt if use_vt and self._vt is not None else st.v
         self.engine.forces(st, v, self.step, self.integrator.dt, self.seed, self.f, want_virial,

@@ -8,7 +8,7 @@ import sys
 
 from .. import __version__
 from ..cases import CASES, DEFAULT_CASE
-from ..config import case_to_toml, schema_help, set_override, validate_case
+from ..config import case_to_toml, schema_help, set_override, to_plain, validate_case
 from .common import OUTPUTS, UserError, check_out, resolve_case, set_threads
 from .runner import run_case
 
@@ -72,11 +72,7 @@ def _restart_case(args):
     if not isinstance(data, dict):
         raise UserError(f"--restart {path}: the checkpoint holds no case (written by the Python "
                         f"API?); continue it with sdpd.io.load_checkpoint")
-    data = json.loads(json.dumps(data))
-    for table in data.values():  # 'auto' entries were stored as null
-        if isinstance(table, dict):
-            for k in [k for k, v in table.items() if v is None]:
-                del table[k]
+    data = to_plain(json.loads(json.dumps(data)))  # 'auto' entries were stored as null
     for flag, key in (("steps", "integrator.steps"), ("threads", "threads"),
                       ("checkpoint_period", "output.checkpoint_period")):
         value = getattr(args, flag)
@@ -130,8 +126,12 @@ def command(args):
         pressure = f"; P = {ft['P_total']:.5g}" if "P_total" in ft else ""
         print(f"final kT = {ft['kT']:.5g} (target {kT:g}){extra}{pressure}")
         from ..flow_cases import has_flow
-        if "walls" in case and has_flow(case):
+        if case.get("walls", {}).get("type") == "curved":
+            print("  (kT includes the mean flow; the flow profile is in radial_profile.csv)")
+        elif "walls" in case and has_flow(case):
             print("  (kT includes the mean flow; the peculiar kT per slab is in profile.csv)")
+    if quiet and s.get("profile_l2") is not None:  # otherwise printed with the profile
+        print(f"velocity profile within {100 * s['profile_l2']:.3g}% (relative L2) of the analytic one")
     print(f"outputs in {out}/: " + ", ".join(n for n in OUTPUTS if os.path.exists(os.path.join(out, n))))
     if s.get("signal") == "SIGTERM":
         return 143

@@ -33,7 +33,13 @@ OUTPUTS = {
     "last_frame.gsd": "only after a guard stopped the run: the offending state",
     "profile.csv": "with [profile] bins > 0: time-averaged slab profile along y (rho, vx, vy, kT, "
                    "kinetic sxy, each with a block-average error; vx_exact = the analytic profile)",
-    "wall_forces.csv": "with [walls]: force of the fluid on each wall every walls.force_period steps",
+    "wall_forces.csv": "with [walls]: force of the fluid on each wall every walls.force_period steps "
+                       "(columns Fx_<wall>, Fy_<wall>, Fz_<wall> per wall)",
+    "wall_torques.csv": "with curved [walls]: torque of the fluid on each wall about its centre "
+                        "(columns Tx_<wall>, Ty_<wall>, Tz_<wall>)",
+    "radial_profile.csv": "with curved [walls] and [profile] bins > 0: time-averaged u_r, u_theta, "
+                          "u_axis in rings about the first cylinder's axis, with block-average errors; "
+                          "u_theta_exact = the Taylor-Couette profile where it applies",
     "temperature_profile.csv": "with [thermal] profile_bins > 0: particle temperature T_i and kinetic "
                                "temperature per slab along x at the end of the run",
 }

@@ -64,7 +64,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     """
     from ..config import build_simulation
     from ..guards import GuardError, Guards
-    from ..io import RunLog, load_checkpoint, save_checkpoint, write_state
+    from ..io import RunLog, save_checkpoint, write_state
     from ..simulation import SimulationError
 
     if restart is None:
@@ -77,7 +77,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     if restart is None:
         sim = build_simulation(case)
     else:
-        sim = load_checkpoint(restart)
+        sim = _load_restart(case, restart)
         import glob
         folder = os.path.dirname(os.path.abspath(restart))
         for stale in glob.glob(os.path.join(glob.escape(folder), f".{os.path.basename(restart)}.tmp-*")):
@@ -116,6 +116,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     sim.writers.extend(writers)
     sim.guards = Guards(last_frame=os.path.join(out, "last_frame.gsd"))
     flow_ops = _flow_operations(case, sim, out, restart is not None)
+    flow_summary = {}
 
     total = case["integrator"]["steps"]
     steps = max(0, total - sim.step)
@@ -148,7 +149,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
         prog.close()
         for op in ops:
             op.close()
-        _finish_flow_operations(case, sim, out, flow_ops, log, say)
+        flow_summary = _finish_flow_operations(case, sim, out, flow_ops, log, say)
         _write_temperature_profile(case, sim, out, log, say)
     wall = time.perf_counter() - t1
     done = sim.step - case_start
@@ -156,7 +157,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
         from ..io.checkpoint import CheckpointError
         try:
             checkpoint(sim)
-        except CheckpointError as exc:  # e.g. Lees-Edwards runs cannot be checkpointed yet
+        except CheckpointError as exc:  # e.g. a model or body force without to_dict()
             log.event(f"no checkpoint written: {exc}")
         if case["output"]["final_state"]:
             write_state(os.path.join(out, "final_state.npz"), sim)
@@ -173,6 +174,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
         summary["signal"] = prog.signal_name
     if restart is not None:
         summary["restarted_from"] = os.fspath(restart)
+    summary.update(flow_summary)
     if status != "unstable":
         summary["final_thermo"] = _final_thermo(sim, thermo)
     if thermo is not None and thermo.rows:
@@ -190,6 +192,29 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     if error:
         raise SimulationError(error)
     return summary
+def _load_restart(case, path):
+    """The Simulation saved in the checkpoint ``path``.  A wall case's checkpoint only names its
+    wall geometry (the drift hook) and its model holds that geometry: both, and the body forces,
+    are rebuilt from the case, then every array is restored from the file (bit-identical
+    continuation, as for the other runs)."""
+    from ..io import load_checkpoint, read_checkpoint_info
+    info = read_checkpoint_info(path)
+    if not info["drift_hooks"] or case.get("walls", {}).get("type", "none") == "none":
+        return load_checkpoint(path)
+    from ..config import build_simulation
+    from ..lees_edwards import LeesEdwards
+    built = build_simulation(case)
+    hooks = [h for h in built.drift_hooks if not isinstance(h, LeesEdwards)]
+    sim = load_checkpoint(path, model=built.model, drift_hooks=hooks,
+                          external_forces=list(built.external_forces))
+    sim.channel = getattr(built, "channel", None)
+    walls = getattr(built, "curved_walls", None)
+    if walls is not None:
+        walls.set_time(sim.time)
+        sim.curved_walls = walls
+    return sim
+
+
 def _final_thermo(sim, thermo):
     """Thermo at the last step.  The pressure needs the pair virial, which the engine only
     accumulates at steps where a writer or logger acts: if none acted at the last step, the
@@ -210,44 +235,81 @@ def _mean_second_half(path, column):
 
 
 def _flow_operations(case, sim, out, restart):
-    """The profile and wall-force loggers of a case's [profile] / [walls] tables (issue 5)."""
+    """The profile, wall-force and (curved walls) wall-torque loggers of a case's [profile] /
+    [walls] tables (issue 5)."""
+    from ..config.curved import radial_profile_logger
     from ..flow_cases import profile_logger
+    from ..wall_geometry import WallTorqueLogger
     from ..walls import WallForceLogger
-    ops = {"profile": None, "walls": None}
+    ops = {"profile": None, "walls": None, "torques": None}
     if restart or "profile" not in case:
         return ops
-    prof = profile_logger(case, sim)
+    curved = getattr(sim, "curved_walls", None)
+    prof = radial_profile_logger(case, sim) if curved is not None else profile_logger(case, sim)
     if prof is not None:
         sim.loggers.append(prof)
         ops["profile"] = prof
-    ch = getattr(sim, "channel", None)
+    ch = curved if curved is not None else getattr(sim, "channel", None)
     period = case.get("walls", {}).get("force_period", 0)
     if ch is not None and period > 0:
         wf = WallForceLogger(ch, period=period, filename=os.path.join(out, "wall_forces.csv"))
         sim.loggers.append(wf)
         ops["walls"] = wf
+        if curved is not None:
+            tq = WallTorqueLogger(curved, period=period, filename=os.path.join(out, "wall_torques.csv"))
+            sim.loggers.append(tq)
+            ops["torques"] = tq
     return ops
 
 
+def _mean_wall_loads(sim, ops, log):
+    """Mean force (and torque) of the fluid on each wall over the second half of the rows, for
+    run.log and run.json: {"wall_forces": {name: [F_x, F_y(, F_z)]}, "wall_torques": {name: T_z
+    (2D) or [T_x, T_y, T_z]}, "wall_loads_from_step": first step averaged}."""
+    wf, tq = ops["walls"], ops["torques"]
+    if wf is None or not wf.rows:
+        return {}
+    D = sim.state.dim
+    start = wf.rows[len(wf.rows) // 2][0]
+    forces = {name: [float(c) for c in F[:D]] for name, F in zip(wf.names, wf.mean(start_step=start))}
+    out = {"wall_forces": forces, "wall_loads_from_step": int(start)}
+    area = getattr(wf.channel, "area", None)
+    parts = []
+    for name, F in forces.items():
+        text = f"{name} (" + ", ".join(f"{c:.6g}" for c in F) + ")"
+        if area:
+            text += f", F_x per wall area {F[0] / area:.6g}"
+        parts.append(text)
+    log.event(f"mean force of the fluid on each wall over steps >= {start}: " + "; ".join(parts))
+    if tq is not None and tq.rows:
+        torques = {name: (float(T[2]) if D == 2 else [float(c) for c in T])
+                   for name, T in zip(tq.names, tq.mean(start_step=start))}
+        out["wall_torques"] = torques
+        log.event("mean torque of the fluid on each wall about its centre" + (" (z)" if D == 2 else "")
+                  + ": " + "; ".join(f"{name} {T:.6g}" if D == 2 else f"{name} {T}"
+                                     for name, T in torques.items()))
+    return out
+
+
 def _finish_flow_operations(case, sim, out, ops, log, say):
-    """Write profile.csv and close wall_forces.csv; log the wall shear stress."""
+    """Write profile.csv (radial_profile.csv with curved walls), close wall_forces.csv and
+    wall_torques.csv; log each wall's mean force and torque.  Returns the run.json entries."""
     from ..flow_cases import write_profile
     wf, prof = ops["walls"], ops["profile"]
-    if wf is not None:
-        wf.close()
-        if wf.rows:
-            start = wf.rows[len(wf.rows) // 2][0]
-            f_lo, f_hi = wf.mean(start_step=start)
-            a = wf.channel.area
-            log.event(f"mean force of the fluid per wall area over the second half: lower "
-                      f"{f_lo[0] / a:.6g}, upper {f_hi[0] / a:.6g} (x components)")
-    if prof is not None:
+    summary = {}
+    for op in (wf, ops["torques"]):
+        if op is not None:
+            op.close()
+    summary.update(_mean_wall_loads(sim, ops, log))
+    if prof is not None and getattr(sim, "curved_walls", None) is not None:
+        summary.update(_finish_radial_profile(case, sim, out, prof, log, say))
+    elif prof is not None:
         path = os.path.join(out, "profile.csv")
         try:
             res = write_profile(case, sim, prof, path)
         except ValueError as exc:
             log.event(f"profile.csv not written: {exc}")
-            return
+            return summary
         if res is None:
             log.event("profile.csv not written: fewer than 2 profile samples")
             say("profile.csv not written: fewer than 2 profile samples (run longer, or lower "
@@ -257,10 +319,36 @@ def _finish_flow_operations(case, sim, out, ops, log, say):
             from ..resolution import relative_l2
             line = f"profile.csv: mean peculiar kT {float(np.nanmean(res['kT'])):.5g}"
             if "vx_exact" in res:
-                line += (f"; velocity profile within {100 * relative_l2(res['vx'], res['vx_exact']):.3g}% "
+                summary["profile_l2"] = relative_l2(res["vx"], res["vx_exact"])
+                line += (f"; velocity profile within {100 * summary['profile_l2']:.3g}% "
                          f"(relative L2) of the analytic one")
             log.event(f"profile of {prof.n_samples} samples -> {path}; {line}")
             say(line)
+    return summary
+
+
+def _finish_radial_profile(case, sim, out, prof, log, say):
+    """radial_profile.csv of a curved-wall case; returns {"profile_l2": ...} when the walls have
+    the Taylor-Couette solution."""
+    from ..config.curved import write_radial_profile
+    path = os.path.join(out, "radial_profile.csv")
+    try:
+        res = write_radial_profile(case, sim, prof, path)
+    except ValueError as exc:
+        log.event(f"radial_profile.csv not written: {exc}")
+        return {}
+    if res is None:
+        log.event("radial_profile.csv not written: fewer than 2 profile samples")
+        say("radial_profile.csv not written: fewer than 2 profile samples (run longer, or lower "
+            "profile.period / profile.start_fraction)")
+        return {}
+    line = f"radial_profile.csv: {prof.bins} rings over r = {prof.lo:g} .. {prof.hi:g}"
+    if res["l2"] is not None:
+        line += (f"; u_theta within {100 * res['l2']:.3g}% (relative L2) of the Taylor-Couette "
+                 f"profile A r + B/r")
+    log.event(f"radial profile of {prof.n_samples} samples -> {path}; {line}")
+    say(line)
+    return {} if res["l2"] is None else {"profile_l2": res["l2"]}
 
 
 def _write_temperature_profile(case, sim, out, log, say):

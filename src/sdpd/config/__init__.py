@@ -20,22 +20,26 @@ Layout (units are reduced: length, mass, time, energy = k_B T units of the user'
     [integrator] dt, lam, steps, dt_policy              (spec Sec. 11.1-11.2)
     [neighbors] skin
     [output]   dir, thermo_period, trajectory_period, final_state
-    [walls]    type = "none" | "channel", layers, velocity_lo/hi, beta_max, noise, force_period
+    [walls]    type = "none" | "channel" | "curved", layers, velocity_lo/hi, beta_max, noise, force_period
+    [[walls.cylinder]], [[walls.sphere]]   (curved) center, radius, axis, fluid, thickness,
+               velocity, angular_velocity, name
     [flow]     body_force, forcing, shear_rate, initial_shear    (docs/walls-and-flows.md)
-    [profile]  bins, period, start_fraction, blocks             (profile.csv along y)
+    [profile]  bins, period, start_fraction, blocks             (profile.csv along y; curved
+               walls: radial_profile.csv about the first cylinder's axis)
 
 Where each piece lives (``sdpd/config/``)::
 
-    schema.py    CaseError, Key and the tables TOP, SCHEMA, EOS_PARAMS (add a key here)
+    schema.py    CaseError, Key and the tables TOP, SCHEMA, EOS_PARAMS, ARRAY_TABLES (add a key here)
     validate.py  validate_case: per-key checks, then cross-checks between keys
     toml_io.py   loads_case, load_case, set_override, case_to_toml, schema_help
     build.py     build_simulation (the objects a validated case describes)
+    curved.py    walls.type = "curved": cross-checks, build, radial profile
 """
 from __future__ import annotations
 
 # the public names, and the helpers other modules and tests import from sdpd.config
 from .build import build_simulation
-from .schema import EOS_PARAMS, SCHEMA, TOP, CaseError, Key
+from .schema import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
 from .toml_io import _toml_value, case_to_toml, load_case, loads_case, schema_help, set_override, to_plain
 from .validate import MAX_PARTICLES, lattice_box, validate_case, wall_layers
 

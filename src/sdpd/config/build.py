@@ -1,5 +1,6 @@
 """Building the :class:`sdpd.Simulation` a validated case describes (state, EOS, kernel, model,
-integrator); [walls] / [flow] cases are handed to :mod:`sdpd.flow_cases`.
+integrator); curved-wall cases (``walls.type = "curved"``) are handed to :mod:`sdpd.config.curved`,
+other [walls] / [flow] cases to :mod:`sdpd.flow_cases`.
 """
 from __future__ import annotations
 
@@ -36,6 +37,10 @@ def build_simulation(case: dict):
         kernel = KERNELS[k["name"]](rc=rc, dim=D)
         stage = "model"
         from ..flow_cases import build_flow_simulation, has_flow
+        if case.get("walls", {}).get("type") == "curved":  # cylinders and spheres: docs/walls-and-flows.md
+            from .curved import build_curved_simulation
+            stage = "walls"
+            return build_curved_simulation(case, kernel, eos)
         if has_flow(case):  # [walls] / [flow]: docs/walls-and-flows.md
             stage = "walls" if case["walls"]["type"] != "none" else "flow"
             return build_flow_simulation(case, kernel, eos)

@@ -1,14 +1,15 @@
 """The case-file schema: every key of every table, with its type, default, unit and allowed values.
 
-Adding a key to a table is one edit here: a ``Key(...)`` entry in :data:`TOP`, :data:`SCHEMA`
-or :data:`EOS_PARAMS`.  Validation (``validate.py``), the TOML output and ``sdpd run --help``
+Adding a key to a table is one edit here: a ``Key(...)`` entry in :data:`TOP`, :data:`SCHEMA`,
+:data:`EOS_PARAMS` or :data:`ARRAY_TABLES` (the keys of each entry of an array of tables such
+as ``[[walls.cylinder]]``).  Validation (``validate.py``), the TOML output and ``sdpd run --help``
 (``toml_io.py``) read these tables; a key that needs checks against other keys gets them in
 ``validate.py``, and a key that builds something is read in ``build.py`` (or ``sdpd.flow_cases``
 for [walls], [flow], [profile]).
 """
 from __future__ import annotations
 
-__all__ = ["CaseError", "Key", "TOP", "SCHEMA", "EOS_PARAMS"]
+__all__ = ["CaseError", "Key", "TOP", "SCHEMA", "EOS_PARAMS", "ARRAY_TABLES"]
 
 
 class CaseError(ValueError):
@@ -16,7 +17,8 @@ class CaseError(ValueError):
 
 
 class Key:
-    """One case-file key: kind in {"int", "float", "str", "bool", "ints"}, default, unit, doc."""
+    """One case-file key: kind in {"int", "float", "str", "bool", "ints", "floats"}, default, unit,
+    doc ("floats": an array of numbers, e.g. a position)."""
 
     def __init__(self, kind, default, doc, unit="", choices=None, minimum=None, exclusive=False,
                  maximum=None):
@@ -27,7 +29,7 @@ class Key:
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         s = {"int": "an integer", "float": "a number", "str": "a string", "bool": "true or false",
-             "ints": "an integer or a list of integers"}[self.kind]
+             "ints": "an integer or a list of integers", "floats": "an array of numbers"}[self.kind]
         lo, hi = self.minimum, self.maximum
         if lo is not None and hi is not None:
             s += f" in {'(' if self.exclusive else '['}{lo}, {hi}]"
@@ -125,9 +127,11 @@ SCHEMA = {
     "walls": {
         "type": Key("str", "none", "frozen-particle walls (spec Sec. 12; docs/walls-and-flows.md): channel "
                     "= two planar walls normal to y; system.n then counts the fluid cells and the wall "
-                    "layers are added on both sides", choices=("none", "channel")),
-        "layers": Key("int", None, "wall layers per wall; default ceil(rc/spacing) (thickness >= rc)",
-                      minimum=1),
+                    "layers are added on both sides; curved = the cylinders and spheres of the "
+                    "[[walls.cylinder]] / [[walls.sphere]] entries, cut from the lattice of [system]",
+                    choices=("none", "channel", "curved")),
+        "layers": Key("int", None, "channel: wall layers per wall; default ceil(rc/spacing) (thickness "
+                      ">= rc)", minimum=1),
         "velocity_lo": Key("float", 0.0, "x velocity of the lower wall", "length/time"),
         "velocity_hi": Key("float", 0.0, "x velocity of the upper wall (Couette flow)", "length/time"),
         "beta_max": Key("float", 8.0, "cap of the Morris no-slip factor beta = 1 + d_wall/d_fluid",
@@ -170,6 +174,40 @@ SCHEMA = {
         "checkpoint_period": Key("int", 0, "steps between checkpoints (checkpoint.h5; one is "
                                  "always written at the end and on SIGINT/SIGTERM); 0 = none",
                                  minimum=0),
+    },
+}
+
+_ROUND_WALL = {
+    "center": Key("floats", None, "centre (sphere) or a point of the axis (cylinder), D numbers; "
+                  "default the box centre", "length"),
+    "radius": Key("float", None, "radius R (required)", "length", minimum=0, exclusive=True),
+    "thickness": Key("float", None, "wall thickness (>= rc); default 2 rc with the fluid inside, a "
+                     "solid body with the fluid outside", "length", minimum=0, exclusive=True),
+    "velocity": Key("floats", None, "translation velocity U, D numbers (a cylinder with the fluid "
+                    "inside only along its axis; a spherical cavity cannot translate); default 0",
+                    "length/time"),
+    "name": Key("str", None, "the wall's particle type name and its wall_forces.csv columns; default "
+                "<shape>_channel / _obstacle / _cavity (numbered when repeated)"),
+}
+
+# array tables: each entry of [[table.name]] is checked against its own keys
+ARRAY_TABLES = {
+    "walls": {
+        "cylinder": {
+            **_ROUND_WALL,
+            "axis": Key("int", 2, "axis direction 0, 1, 2 (x, y, z); 2 in 2D", choices=(0, 1, 2)),
+            "fluid": Key("str", "inside", "inside = a cylindrical channel (pipe, circular domain), "
+                         "outside = an obstacle (rod, disc)", choices=("inside", "outside")),
+            "angular_velocity": Key("float", 0.0, "rotation rate omega about +axis (right-handed)",
+                                    "1/time"),
+        },
+        "sphere": {
+            **_ROUND_WALL,
+            "fluid": Key("str", "outside", "outside = a spherical obstacle, inside = a spherical cavity "
+                         "(3D only)", choices=("inside", "outside")),
+            "angular_velocity": Key("floats", None, "angular velocity Omega, 3 numbers; default 0",
+                                    "1/time"),
+        },
     },
 }
 

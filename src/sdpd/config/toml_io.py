@@ -3,9 +3,10 @@ written back as TOML, and the key table of ``sdpd run --help``.
 """
 from __future__ import annotations
 
+import re
 import tomllib
 
-from .schema import EOS_PARAMS, SCHEMA, TOP, CaseError, Key
+from .schema import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
 from .validate import validate_case
 
 __all__ = ["loads_case", "load_case", "to_plain", "set_override", "case_to_toml", "schema_help"]
@@ -37,29 +38,59 @@ def load_case(path) -> dict:
 
 
 def to_plain(case: dict) -> dict:
-    """The case without 'auto' (None) entries: what a TOML file can hold."""
+    """The case without 'auto' (None) entries, also inside the entries of its arrays of tables
+    (which are left out when empty): what a TOML file can hold."""
     out = {}
     for k, v in case.items():
         if isinstance(v, dict):
-            out[k] = {kk: vv for kk, vv in v.items() if vv is not None}
+            arrays = ARRAY_TABLES.get(k, {})
+            table = {}
+            for kk, vv in v.items():
+                if kk in arrays and isinstance(vv, list):
+                    if vv:
+                        table[kk] = [{a: b for a, b in e.items() if b is not None} if isinstance(e, dict)
+                                     else e for e in vv]
+                elif vv is not None:
+                    table[kk] = vv
+            out[k] = table
         elif v is not None:
             out[k] = v
     return out
 
 
+_ARRAY_KEY = re.compile(r"([A-Za-z0-9_]+)\[(\d+)\]")
+
+
 def set_override(data: dict, assignment: str) -> None:
-    """Apply ``table.key=value`` (value parsed as TOML, else taken as a string) to raw case data."""
+    """Apply ``table.key=value`` (value parsed as TOML, else taken as a string) to raw case data;
+    ``table.array[k].key=value`` sets a key of entry k of an array of tables (e.g.
+    ``walls.cylinder[1].radius=12``; the entry must exist)."""
     if "=" not in assignment:
         raise CaseError(f"--set {assignment!r}: expected KEY=VALUE, e.g. model.eta=2.0")
     path, text = assignment.split("=", 1)
     path = path.strip()
     parts = path.split(".")
-    if not all(parts) or len(parts) > 2:
-        raise CaseError(f"--set {assignment!r}: KEY must be 'key' or 'table.key', e.g. model.eta")
+    entry = _ARRAY_KEY.fullmatch(parts[1]) if len(parts) == 3 else None
+    if not all(parts) or len(parts) > 3 or (len(parts) == 3 and entry is None):
+        raise CaseError(f"--set {assignment!r}: KEY must be 'key', 'table.key' or 'table.array[k].key', "
+                        f"e.g. model.eta or walls.cylinder[0].radius")
     try:
         value = tomllib.loads(f"v = {text.strip()}")["v"]
     except tomllib.TOMLDecodeError:
         value = text.strip()
+    if entry is not None:
+        name, k = entry.group(1), int(entry.group(2))
+        table = data.get(parts[0], {})
+        items = table.get(name) if isinstance(table, dict) else None
+        if isinstance(items, dict):
+            items = [items]
+            table[name] = items
+        if not isinstance(items, list) or not k < len(items) or not isinstance(items[k], dict):
+            have = len(items) if isinstance(items, list) else 0
+            raise CaseError(f"--set {assignment!r}: the case has {have} [[{parts[0]}.{name}]] entries "
+                            f"(k = 0 .. {have - 1}); --set changes an entry, it cannot add one")
+        items[k][parts[2]] = value
+        return
     if len(parts) == 1:
         data[parts[0]] = value
     else:
@@ -108,8 +139,17 @@ def case_to_toml(case: dict, header: str = "") -> str:
     for table in SCHEMA:
         lines.append("")
         lines.append(f"[{table}]")
+        arrays = ARRAY_TABLES.get(table, {})
+        entries = []
         for key, value in plain.get(table, {}).items():
-            lines.append(f"{key} = {_toml_value(value)}")
+            if key in arrays:
+                entries += [(key, e) for e in value]
+            else:
+                lines.append(f"{key} = {_toml_value(value)}")
+        for key, e in entries:  # [[table.key]] after the table's own keys
+            lines.append("")
+            lines.append(f"[[{table}.{key}]]")
+            lines += [f"{k} = {_toml_value(v)}" for k, v in e.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -127,6 +167,9 @@ def schema_help() -> str:
     for table, keys in SCHEMA.items():
         for name, key in keys.items():
             add(f"{table}.{name}", key)
+        for array, entry_keys in ARRAY_TABLES.get(table, {}).items():
+            for name, key in entry_keys.items():
+                add(f"{table}.{array}[k].{name}", key)
         if table == "eos":
             for etype, params in EOS_PARAMS.items():
                 for name, key in params.items():

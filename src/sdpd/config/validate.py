@@ -8,7 +8,7 @@ import copy
 import difflib
 import math
 
-from .schema import _LATTICE_DIM, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
+from .schema import _LATTICE_DIM, ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
 
 __all__ = ["validate_case", "wall_layers", "lattice_box", "MAX_PARTICLES"]
 
@@ -35,6 +35,13 @@ def _check_value(path, key: Key, value):
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise CaseError(f"{path}: {value!r} is not allowed{hint}; expected {want}")
         return value
+    if kind == "floats":
+        if not isinstance(value, list) or not value or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            raise bad
+        if not all(math.isfinite(v) for v in value):
+            raise CaseError(f"{path}: expected finite numbers, got {value!r}")
+        return [float(v) for v in value]
     if kind == "ints":
         items = value if isinstance(value, list) else [value]
         if not items or not all(isinstance(v, int) and not isinstance(v, bool) for v in items):
@@ -71,16 +78,22 @@ def _unknown(path, name, allowed):
     full = f"{path}.{name}" if path else name
     close = difflib.get_close_matches(name, list(allowed), n=1)
     hint = f" (did you mean {close[0]!r}?)" if close else ""
-    where = f"[{path}]" if path else "the top level"
+    where = (f"[{path}]" if "[" not in path else path) if path else "the top level"
     return CaseError(f"{full}: unknown key{hint}; allowed in {where}: {', '.join(allowed)}")
 
 
-def _table(path, given, keys, errors):
-    """Validate one table; returns the resolved table (defaults filled, None kept for 'auto')."""
+def _table(path, given, keys, errors, arrays=None):
+    """Validate one table; returns the resolved table (defaults filled, None kept for 'auto').
+    ``arrays``: the table's arrays of tables ({name: keys of an entry}, e.g. [[walls.cylinder]]),
+    resolved as lists of entries (empty when not given)."""
     out = {}
+    arrays = arrays or {}
     for name, value in given.items():
+        if name in arrays:
+            out[name] = _array_table(f"{path}.{name}", value, arrays[name], errors)
+            continue
         if name not in keys:
-            errors.append(_unknown(path, name, keys))
+            errors.append(_unknown(path, name, list(keys) + [f"[[{path}.{a}]]" for a in arrays]))
             continue
         try:
             out[name] = _check_value(f"{path}.{name}", keys[name], value)
@@ -88,7 +101,21 @@ def _table(path, given, keys, errors):
             errors.append(exc)
     for name, key in keys.items():
         out.setdefault(name, copy.copy(key.default))
+    for name in arrays:
+        out.setdefault(name, [])
     return out
+
+
+def _array_table(path, value, keys, errors):
+    """The entries of an array of tables ``[[path]]`` (a single table counts as one entry), each
+    validated as a table; entry k's keys are reported as ``path[k].key``."""
+    if isinstance(value, dict):
+        value = [value]
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        errors.append(CaseError(f"{path}: expected an array of tables [[{path}]], got "
+                                f"{_type_name(value)} {value!r}"))
+        return []
+    return [_table(f"{path}[{k}]", entry, keys, errors) for k, entry in enumerate(value)]
 
 
 def validate_case(data: dict, source: str = "case") -> dict:
@@ -124,7 +151,7 @@ def validate_case(data: dict, source: str = "case") -> dict:
             else:  # the type itself is reported; accept any law's parameters meanwhile
                 params = {n: kk for p in EOS_PARAMS.values() for n, kk in p.items()}
             keys = {**keys, **params}
-        case[table] = _table(table, given, keys, errors)
+        case[table] = _table(table, given, keys, errors, ARRAY_TABLES.get(table))
         if table == "kernel" and "rc" in given:
             if "rc_over_spacing" in given:
                 errors.append(CaseError("kernel.rc: give kernel.rc or kernel.rc_over_spacing, not both"))
@@ -183,19 +210,26 @@ def _flow_checks(case, errors):
     thermal = case.get("thermal", {}).get("enabled", False)
     walls = w["type"] != "none"
     rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * s["spacing"]
+    curved = w["type"] == "curved"
+    if walls or any(w.get(shape) for shape in ("cylinder", "sphere")):
+        from .curved import check_curved_walls
+        if isinstance(s["n"], (int, list)) and (not isinstance(s["n"], list)
+                                                or len(s["n"]) == _LATTICE_DIM[s["lattice"]]):
+            check_curved_walls(case, errors, rc, lattice_box(s["lattice"], s["n"], s["spacing"])[1])
     if walls:
-        if s["lattice"] not in ("square", "sc"):
+        if not curved and s["lattice"] not in ("square", "sc"):
             errors.append(CaseError(f"walls.type: a channel is built on a square (2D) or sc (3D) lattice, "
                                     f"got system.lattice = {s['lattice']!r}"))
         if thermal:
             errors.append(CaseError("walls.type: walls are implemented for isothermal SDPD only; "
                                     "set thermal.enabled = false"))
-        if wall_layers(case) * s["spacing"] < rc * (1 - 1e-12):
+        if not curved and wall_layers(case) * s["spacing"] < rc * (1 - 1e-12):
             errors.append(CaseError(f"walls.layers: {w['layers']} layers of {s['spacing']:g} are thinner "
                                     f"than rc = {rc:g}; the fluid next to a wall would miss neighbours"))
         if fl["shear_rate"] != 0.0:
             errors.append(CaseError("flow.shear_rate: Lees-Edwards shear needs a periodic box without "
-                                    "walls; with walls, move one (walls.velocity_hi) for Couette flow"))
+                                    "walls; with walls, move one (walls.velocity_hi, or a curved wall's "
+                                    "velocity / angular_velocity) for Couette flow"))
         if fl["forcing"] == "reverse_poiseuille":
             errors.append(CaseError("flow.forcing: reverse_poiseuille is the periodic flow without walls "
                                     "(spec Sec. 13.7); use \"uniform\" in a channel"))
