@@ -127,7 +127,14 @@ def get_run(runs, dim, delta):
     return runs[(dim, delta)]
 
 
-@pytest.mark.parametrize("dim,delta", sorted(CASES))
+# the 3D Delta = 0.5 run (N = 8000, 4,200 steps, ~3 minutes on 2 cores) is in the slow set (the
+# default suite must stay under 20 minutes cold): the default run checks the 1/V scaling in 2D
+# here and in the fluctuations experiment (tests/test_experiments.py), 3D at Delta = 1 only
+SLOW = pytest.mark.slow
+
+
+@pytest.mark.parametrize("dim,delta", [c if c != (3, 0.5) else pytest.param(*c, marks=SLOW)
+                                       for c in sorted(CASES)])
 def test_kinetic_temperature_equals_input(runs, dim, delta):
     r = get_run(runs, dim, delta)
     T = r["T"]
@@ -144,7 +151,7 @@ def test_kinetic_temperature_equals_input(runs, dim, delta):
     assert abs(m1 - m2) < 4 * math.hypot(e1, e2), (m1, e1, m2, e2)
 
 
-@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("dim", [2, pytest.param(3, marks=SLOW)])
 def test_velocity_variance_scales_as_inverse_volume(runs, dim):
     """<v_i^2> = D k_B T/(rho0 V_i) (review Eq. (8)): log-log slope of <v^2> vs <V> is -1."""
     c, f = get_run(runs, dim, 1.0), get_run(runs, dim, 0.5)

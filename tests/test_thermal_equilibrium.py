@@ -17,7 +17,9 @@ linearised series (numerator and denominator fluctuations together, correlations
 ~0.3% (measured).  The test asserts the 1% band and that it is at least 2.5 such errors wide,
 so that it has power.
 
-The two long runs go to two processes (one core each) so that they take ~1 minute together.
+Each run goes to its own process (one core each).  The default suite runs 40,000 steps per
+convention and asserts each identity within 4 of its errors (4 errors < 3%); the slow set runs
+200,000 steps and asserts the issue's 1% band.
 """
 import json
 import os
@@ -43,18 +45,30 @@ def _result(p):
     return json.loads(out.strip().splitlines()[-1])
 
 
-@pytest.fixture(scope="module")
-def runs():
-    procs = {"ER": _launch("ER", True, 0.01, 200_000, 4),
-             "energy": _launch("energy", True, 0.01, 200_000, 4)}
+def _launch_all(steps):
+    procs = {"ER": _launch("ER", True, 0.01, steps, 4), "energy": _launch("energy", True, 0.01, steps, 4)}
     res = {k: _result(p) for k, p in procs.items()}
-    # without k_B terms the deviation is ~10%, so a shorter run resolves it
-    res["none"] = _result(_launch("ER", False, 0.01, 20_000, 4))
     for k, r in res.items():
         q = _ratios(r)
-        print(f"{k}: <T_i>/T_kin = {q['mean_over_kin'][0]:.4f} +- {q['mean_over_kin'][1]:.4f}, "
+        print(f"{k} ({steps} steps): <T_i>/T_kin = {q['mean_over_kin'][0]:.4f} +- {q['mean_over_kin'][1]:.4f}, "
               f"T_kin <1/T_i> = {q['kin_times_inv'][0]:.4f} +- {q['kin_times_inv'][1]:.4f}")
     return res
+
+
+@pytest.fixture(scope="module")
+def short_runs():
+    """Default suite: 40,000 steps each (the three runs at once, ~1 minute on 2 cores).  Without
+    k_B terms the deviation is ~10%, so 20,000 steps resolve it."""
+    none = _launch("ER", False, 0.01, 20_000, 4)
+    res = _launch_all(40_000)
+    res["none"] = _result(none)
+    return res
+
+
+@pytest.fixture(scope="module")
+def long_runs():
+    """The issue's 1% band: 200,000 steps each (~4 minutes on 2 cores; slow set)."""
+    return _launch_all(200_000)
 
 
 def _ratios(r):
@@ -63,25 +77,45 @@ def _ratios(r):
             "kin_times_inv": (tk * ti, r["err_kin_times_inv"])}
 
 
-def test_ER_convention_identities(runs):
-    q = _ratios(runs["ER"])
-    for name, pred in (("mean_over_kin", 1.0), ("kin_times_inv", K / (K - 1.0))):
+ER_IDENTITIES = (("mean_over_kin", 1.0), ("kin_times_inv", K / (K - 1.0)))
+ENERGY_IDENTITIES = (("kin_times_inv", 1.0), ("mean_over_kin", 1.0 + 1.0 / K))
+
+
+def _assert_within(q, identities, band):
+    """Each identity holds within ``band`` (relative), the band at least 2.5 errors wide."""
+    for name, pred in identities:
         val, err = q[name]
-        assert 2.5 * err < 0.01, (name, err)
-        assert abs(val / pred - 1.0) < 0.01, (name, val, pred, err)
-    assert runs["ER"]["energy_drift"] < 1e-10  # energy form: exact energy conservation with noise
+        assert 2.5 * err < band, (name, err)
+        assert abs(val / pred - 1.0) < band, (name, val, pred, err)
 
 
-def test_energy_convention_identities(runs):
-    q = _ratios(runs["energy"])
-    for name, pred in (("kin_times_inv", 1.0), ("mean_over_kin", 1.0 + 1.0 / K)):
+def _assert_within_errors(q, identities):
+    """Short runs: each identity within 4 standard errors, and 4 errors below 3%, so that the
+    test still separates the identities from the ~7-15% deviation without the k_B terms."""
+    for name, pred in identities:
         val, err = q[name]
-        assert 2.5 * err < 0.01, (name, err)
-        assert abs(val / pred - 1.0) < 0.01, (name, val, pred, err)
+        assert 4 * err < 0.03, (name, err)
+        assert abs(val / pred - 1.0) < 4 * err, (name, val, pred, err)
 
 
-def test_without_kB_corrections_both_identities_fail(runs):
-    q = _ratios(runs["none"])
+def test_ER_convention_identities(short_runs):
+    _assert_within_errors(_ratios(short_runs["ER"]), ER_IDENTITIES)
+    assert short_runs["ER"]["energy_drift"] < 1e-10  # energy form: exact energy conservation with noise
+
+
+def test_energy_convention_identities(short_runs):
+    _assert_within_errors(_ratios(short_runs["energy"]), ENERGY_IDENTITIES)
+
+
+@pytest.mark.slow
+def test_both_conventions_within_one_percent(long_runs):
+    _assert_within(_ratios(long_runs["ER"]), ER_IDENTITIES, 0.01)
+    _assert_within(_ratios(long_runs["energy"]), ENERGY_IDENTITIES, 0.01)
+    assert long_runs["ER"]["energy_drift"] < 1e-10
+
+
+def test_without_kB_corrections_both_identities_fail(short_runs):
+    q = _ratios(short_runs["none"])
     # ER identities
     assert abs(q["mean_over_kin"][0] - 1.0) > 0.03 + 4 * q["mean_over_kin"][1]
     assert abs(q["kin_times_inv"][0] / (K / (K - 1)) - 1.0) > 0.03 + 4 * q["kin_times_inv"][1]
