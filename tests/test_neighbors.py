@@ -140,24 +140,30 @@ def test_two_largest_in_one_chunk_and_across_chunks():
 
 
 def test_one_pass_build_equals_count_and_fill():
-    """The padded one-pass build (capacity from the last build, overflow retry) gives exactly
-    the list of the two-pass count-and-fill build, on a uniform and on a clustered system."""
+    """The padded one-pass build (capacity from the last build, overflow retry, chunks of
+    particles, a growing list) gives exactly the list of the count-and-fill build, on a uniform
+    and on a clustered system."""
     rng = np.random.default_rng(8)
     box = sdpd.Box([12.0, 12.0, 12.0])
     for x in (rng.uniform(0, 12, (3000, 3)),
               np.concatenate([rng.uniform(0, 12, (500, 3)), 6.0 + rng.normal(0, 0.3, (700, 3)) % 12])):
         nl, xs, _ = _build(box, x, 1.0, 0.2)
-        nl.max_count = 1  # force an overflow of the one-pass regions, then the retry path
-        nl.build(box, xs)
+        mean = int(nl.counts().mean())
         ref = NeighborList(1.0, 0.2)
-        ref.MAX_PAD_BYTES = 0  # two passes only
+        ref.PAD_MIN_CHUNK = 10 ** 9  # one chunk ...
+        ref._capacity_guess = lambda box, n: 1  # ... that overflows: counted, then filled exactly
         ref.build(box, xs)
-        i, j = nl.pairs()
         ri, rj = ref.pairs()
-        assert np.array_equal(nl.start, ref.start) and np.array_equal(i, ri) and np.array_equal(j, rj)
-        nl.build(box, xs)  # capacity now from the last build: the one-pass path
-        i, j = nl.pairs()
-        assert np.array_equal(i, ri) and np.array_equal(j, rj)
+        nl.PAD_MIN_CHUNK, nl.PAD_CHUNKS = 256, 7  # uneven chunks of >= 256 particles
+        # all chunks overflow; chunks overflow where the particles crowd (a mix of both paths);
+        # a capacity from the last build (the one-pass path); each list grown from a short guess
+        for max_count in (1, mean, None):
+            if max_count is not None:
+                nl.max_count = max_count
+            nl._last_length = 10
+            nl.build(box, xs)
+            i, j = nl.pairs()
+            assert np.array_equal(nl.start, ref.start) and np.array_equal(i, ri) and np.array_equal(j, rj)
 
 
 class _CheckPairs:

@@ -299,7 +299,8 @@ FLOW_CASES = ("poiseuille2d", "couette2d", "reverse_poiseuille2d", "shear2d")
 # Ma = 0.05, Re = 0.5 x 12/5 = 1.2), outer cylinder R2 = 20 at rest: the steady profile is
 # u_theta = A r + B/r (sdpd.wall_geometry.taylor_couette_velocity), A = -omega1 R1^2/(R2^2 - R1^2)
 # = -0.0119, B = omega1 R1^2 R2^2/(R2^2 - R1^2) = 4.76; torque on the outer cylinder 4 pi eta B = 299.
-# Measured: u_theta within 2.4% (relative L2, 12 rings) of it; ~2 s on one thread.
+# Measured: u_theta within 2.4% (relative L2, 12 rings) of it, outer torque 1.03 x 4 pi eta B;
+# ~10 s on one thread.
 _TAYLOR_COUETTE2D = """\
 title = "2D circular (Taylor-) Couette flow: inner cylinder R1 = 8 Delta rotating at omega1 = 0.0625 (rim speed 0.5), outer R2 = 20 Delta at rest; u_theta = A r + B/r"
 seed = 1

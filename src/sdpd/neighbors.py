@@ -118,15 +118,16 @@ def _wrap_cell(c, nc):
 
 
 @nb.njit(**_pjit)
-def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach_z, r2max, slot,
-                    out, count):
-    """Write the half neighbour list of cell-sorted ``x`` in one pass over the candidates.
+def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach_z, r2max, i0, i1,
+                    slot, out, count):
+    """Write the half neighbour list of particles ``i0 <= i < i1`` of cell-sorted ``x`` in one
+    pass over the candidates.
 
-    Particle i writes its partners to ``out[slot[i] : slot[i+1]]`` and its partner count to
-    ``count[i]``; the write position is clamped to the region's last slot, so the region must
-    hold ``count[i] + 1`` entries for the list to be complete (the caller checks
-    ``count[i] < slot[i+1] - slot[i]`` and retries with larger regions otherwise).  With
-    one-slot regions (``slot = arange(N+1)``) this is a pure counting pass.
+    Particle i writes its partners to ``out[slot[k] : slot[k+1]]`` and its partner count to
+    ``count[k]``, k = i - i0; the write position is clamped to the region's last slot, so the
+    region must hold ``count[k] + 1`` entries for the list to be complete (the caller checks
+    ``count[k] < slot[k+1] - slot[k]`` and retries with larger regions otherwise).  With
+    one-slot regions (``slot = arange(i1 - i0 + 1)``) this is a pure counting pass.
 
     Ownership (see the module docstring): particle indices are cell-major, hence slab-major, so
     a pair belongs to the lower index, except across the periodic x boundary (``wrap_rule``:
@@ -157,12 +158,13 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach
     mi0 = nc0 < 5
     mi1 = nc1 < 5
     mi2 = full_z
-    for i in nb.prange(n):
+    for k in nb.prange(i1 - i0):
+        i = i0 + k
         cx = cell_of[i, 0]
         cy = cell_of[i, 1]
         cz = cell_of[i, 2]
-        base = slot[i]
-        last = slot[i + 1] - 1 - base
+        base = slot[k]
+        last = slot[k + 1] - 1 - base
         cnt = 0
         for a in range(noffs[0]):
             rx = cx + offs[0, a]
@@ -220,7 +222,7 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach
                             d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
                         out[base + min(cnt, last)] = j
                         cnt += 1 if d0 * d0 + d1 * d1 + d2 * d2 < r2max else 0
-        count[i] = cnt
+        count[k] = cnt
 
 
 @nb.njit(cache=True, parallel=True)
@@ -291,6 +293,7 @@ class NeighborList:
         self.x_build = None
         self.x_build64 = None
         self.max_count = None  # longest list of the last build (sizes the next one)
+        self._last_length = 0  # length of the last build's list (sizes the next one)
         self.cell_divisions = None  # None: chosen from the density (see divisions())
         self.z_divisions = None  # 3D z-cells of r_list / z_divisions; None: 2 x cell divisions
 
@@ -373,30 +376,7 @@ class NeighborList:
         r2 = self.r_list ** 2 * (1.0 + 1e-12)
         wrap_rule = self.n_slab >= 3
         args = (x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs, self._reach_z, r2)
-        count = np.empty(n, np.int64)
-        # One pass into per-particle regions of `cap` slots, sized from the last build's longest
-        # list (or, at the first build, from the mean density); a region that overflows is
-        # detected (count >= cap) and the pass is repeated with regions that fit: never a lost pair.
-        cap = self._capacity_guess(box, n)
-        pad = None
-        if n * cap * 4 <= self.MAX_PAD_BYTES:
-            pad = np.empty(n * cap, np.int32)
-            _half_list_pass(*args, np.arange(n + 1, dtype=np.int64) * cap, pad, count)
-            if n and int(count.max()) >= cap:
-                pad = None
-        if pad is None:  # first guess too small (or too big to pad): count, then fill exactly
-            _half_list_pass(*args, np.arange(n + 1, dtype=np.int64), np.empty(n, np.int32), count)
-        self.max_count = int(count.max()) if n else 0
-        # particle i's neighbours are nbr[start[i] : start[i+1] - 1]; the last slot is scratch.
-        start = np.zeros(n + 1, np.int64)
-        np.cumsum(count + 1, out=start[1:])
-        nbr = np.empty(int(start[-1]), np.int32)
-        if pad is not None:
-            _compact(pad, cap, count, start, nbr)
-            del pad
-        else:
-            _half_list_pass(*args, start, nbr, count)
-        self.start, self.neighbors = start, nbr
+        self.start, self.neighbors = self._chunked_pass(args, box, n)
         # float32 copy (12 B/particle): its rounding, at most _F32_EPS * L per axis, is taken off
         # the rebuild threshold, so a rebuild is never late
         self.x_build = x.astype(np.float32)
@@ -406,18 +386,67 @@ class NeighborList:
         self._threshold = max(self.skin - 8.0 * _F32_EPS * float(box.L.max()), 0.0)
         self.n_builds += 1
 
-    #: the padded one-pass build is used while its scratch array stays below this size [bytes];
-    #: above it the build counts first and then fills (two passes, no padding)
-    MAX_PAD_BYTES = 1 << 29
+    def _chunked_pass(self, args, box, n):
+        """(start, nbr): the CSR half list, particle i's partners nbr[start[i] : start[i+1] - 1]
+        (the last slot of each row is scratch).
+
+        The first build counts, then fills (two passes, exact sizes).  Later builds take the
+        particles in chunks of consecutive indices (PAD_CHUNKS of them, at least PAD_MIN_CHUNK
+        particles each); each chunk is one pass into per-particle regions of ``cap`` slots (from
+        the last build's longest list), then copied to the list, which is allocated from the
+        last build's length and grows as needed: the scratch regions cost N cap / PAD_CHUNKS
+        slots, not N cap.  A chunk whose region overflows (count >= cap) is
+        counted and filled exactly instead: never a lost pair."""
+        count = np.empty(n, np.int64)
+        start = np.zeros(n + 1, np.int64)
+        if self.max_count is None:  # first build: count, then fill exactly (no guess to hold)
+            _half_list_pass(*args, 0, n, np.arange(n + 1, dtype=np.int64), np.empty(n, np.int32), count)
+            np.cumsum(count + 1, out=start[1:])
+            nbr = np.empty(int(start[-1]), np.int32)
+            _half_list_pass(*args, 0, n, start, nbr, count)
+            self.max_count = int(count.max()) if n else 0
+            self._last_length = int(start[-1])
+            return start, nbr
+        cap = self._capacity_guess(box, n)
+        chunk = max(self.PAD_MIN_CHUNK, -(-n // self.PAD_CHUNKS))
+        pad = np.empty(min(n, chunk) * cap, np.int32)
+        nbr = np.empty(int(1.05 * self._last_length) + 64, np.int32)
+        for i0 in range(0, n, chunk):
+            i1 = min(n, i0 + chunk)
+            m = i1 - i0
+            c = count[i0:i1]
+            _half_list_pass(*args, i0, i1, np.arange(m + 1, dtype=np.int64) * cap, pad, c)
+            exact = int(c.max()) >= cap
+            if exact:  # a region overflowed: count (one-slot regions), then fill exactly below
+                _half_list_pass(*args, i0, i1, np.arange(m + 1, dtype=np.int64), np.empty(m, np.int32), c)
+            np.cumsum(c + 1, out=start[i0 + 1:i1 + 1])
+            start[i0 + 1:i1 + 1] += start[i0]
+            end = int(start[i1])
+            if end > nbr.shape[0]:
+                grown = np.empty(max(end, int(1.5 * nbr.shape[0])), np.int32)
+                grown[: start[i0]] = nbr[: start[i0]]
+                nbr = grown
+            if exact:
+                _half_list_pass(*args, i0, i1, start[i0:i1 + 1], nbr, c)
+            else:
+                _compact(pad, cap, c, start[i0:i1], nbr)
+        del pad
+        total = int(start[-1])
+        self.max_count = int(count.max()) if n else 0
+        self._last_length = total
+        if nbr.shape[0] > total + total // 8 + 64:
+            nbr = nbr[:total].copy()  # do not hold more than ~12% unused
+        return start, nbr[:total]  # a view of exactly the list (len(nbr) == start[-1])
+
+    #: the build's scratch regions are split over this many chunks of particles (their memory is
+    #: N cap / PAD_CHUNKS slots), each of at least PAD_MIN_CHUNK particles
+    PAD_CHUNKS = 16
+    PAD_MIN_CHUNK = 1024
 
     def _capacity_guess(self, box, n):
-        """Slots per particle for the one-pass build: 1.25 x the last build's longest list + 8,
-        or at the first build 3 x the mean half-list length + 8 (an overflow only costs a retry)."""
-        if self.max_count is not None:
-            return int(1.25 * self.max_count) + 8
-        ball = (4.0 / 3.0 * np.pi if box.dim == 3 else np.pi) * self.r_list ** box.dim
-        vol = float(np.prod(box.L[: box.dim]))
-        return int(3.0 * 0.5 * n / vol * ball) + 8
+        """Slots per particle for the one-pass build: 1.25 x the last build's longest list + 8
+        (an overflow only costs a recount of that chunk)."""
+        return int(1.25 * self.max_count) + 8
 
     def needs_rebuild(self, box, x) -> bool:
         """True when a pair may have come within rc that is not listed.
