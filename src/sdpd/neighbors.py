@@ -12,10 +12,10 @@ Design (measured in ``shared/perf-notes.md``):
   Slab ``s`` therefore only writes to particles of slabs ``s`` and ``s+1``, so all even slabs can
   run concurrently, then all odd slabs: no atomics, and a fixed summation order whatever the
   number of threads.  ``n_slab`` is made even (or 1) so that the colouring closes periodically.
-* Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32).  The build is one pass over
-  the candidates into per-particle regions sized from the previous build's longest list; an
-  overflow is detected and the pass repeated with regions that fit (count, then fill), so the
-  list never drops a pair.  Particle i's partners are ``neighbors[start[i] : start[i+1] - 1]``
+* Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32).  The first build counts, then
+  fills.  Later builds are one pass over the candidates of each chunk of particles into
+  per-particle scratch regions sized from the previous build's longest list, copied to the list;
+  a chunk whose regions overflow is counted and filled exactly, so the list never drops a pair.  Particle i's partners are ``neighbors[start[i] : start[i+1] - 1]``
   (one scratch slot per particle).  Memory is O(N * neighbours).
 * Only half the stencil's candidates are examined: cells are index-ordered, so a contiguous run
   of candidates is cut to the partners that the ownership rule gives to i.
