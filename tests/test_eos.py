@@ -127,7 +127,13 @@ def test_custom_eos_bad_function_raises():
         CustomEOS(lambda rho: {"not": rho})  # numba cannot compile it to float64(float64)
 
 
-@pytest.mark.parametrize("eos", EOSES + [CustomEOS(_user_pressure)], ids=repr)
+def _eos_id(eos):
+    """A test id that is the same in every process (no object addresses: pytest-xdist)."""
+    text = repr(eos)
+    return type(eos).__name__ if " at 0x" in text else text
+
+
+@pytest.mark.parametrize("eos", EOSES + [CustomEOS(_user_pressure)], ids=_eos_id)
 def test_scalar_in_scalar_out(eos):
     """P(scalar) is a scalar, P(array) has the array's shape."""
     assert np.ndim(eos.pressure(1.1)) == 0
