@@ -185,6 +185,9 @@ class IdealGasEOS(EquationOfState):
         return {"type": "ideal_gas", "kT0": self.kT0, "molecular_mass": self.molecular_mass,
                 "rho0": self.rho0}
 
+    def __repr__(self):
+        return f"IdealGasEOS(kT0={self.kT0}, molecular_mass={self.molecular_mass}, rho0={self.rho0})"
+
 
 class CustomEOS(EquationOfState):
     """A user-supplied P(rho), compiled with numba and applied by a compiled vectorised loop.
@@ -212,6 +215,9 @@ class CustomEOS(EquationOfState):
         p0 = float(self._vec(np.array([self.rho0]))[0])
         if not math.isfinite(p0):
             raise ValueError(f"CustomEOS: P(rho0) = {p0} is not finite")
+
+    def __repr__(self):
+        return f"CustomEOS({getattr(self._py, '__name__', 'pressure_function')}, rho0={self.rho0})"
 
     def pressure(self, rho, out=None):
         rho = np.asarray(rho, dtype=np.float64)
