@@ -46,6 +46,7 @@ import math
 import numpy as np
 
 from .state import State
+from .walls import WallForceLogger
 
 __all__ = ["CylinderWall", "SphereWall", "CurvedWalls", "WallTorqueLogger", "taylor_couette_state",
            "pipe_state", "taylor_couette_velocity"]
@@ -462,47 +463,23 @@ class CurvedWalls:
         return f"CurvedWalls({self.walls!r})"
 
 
-class WallTorqueLogger:
+class WallTorqueLogger(WallForceLogger):
     """The torque the fluid exerts on each wall about its centre, T_w = sum_{i in wall} (x_i - c)
     x f_i (:meth:`CurvedWalls.torques`, the pair forces as :class:`sdpd.walls.WallForceLogger`),
     every ``period`` steps [force length; a 2D torque is T_z].  ``rows``: (step, time, T_<wall 1>
     (3), ...); :meth:`mean` averages after a start step; ``filename`` (optional) gets the rows as
     CSV (columns Tx_<name>, Ty_<name>, Tz_<name>, ...)."""
 
+    PREFIX = "T"
+
     def __init__(self, walls, period: int = 10, filename=None):
-        if isinstance(period, bool) or not isinstance(period, int) or period < 1:
-            raise ValueError(f"WallTorqueLogger: period must be an integer >= 1, got {period!r}")
         if not isinstance(walls, CurvedWalls):
             raise TypeError(f"WallTorqueLogger: walls must be CurvedWalls, got {type(walls).__name__}")
-        self.walls, self.period, self.filename = walls, period, filename
-        self.names = walls.wall_names
-        self.rows: list = []
-        self._file = None
+        super().__init__(walls, period=period, filename=filename)
+        self.walls = walls
 
-    def act(self, sim):
-        f = sim.f if sim.f2 is None else sim.f + sim.f2
-        row = [sim.step, sim.time] + self.walls.torques(sim.state, f).ravel().tolist()
-        self.rows.append(row)
-        if self.filename is not None:
-            if self._file is None:
-                self._file = open(self.filename, "w")
-                cols = [f"T{c}_{name}" for name in self.names for c in "xyz"]
-                self._file.write("step,time," + ",".join(cols) + "\n")
-            self._file.write(",".join(repr(float(v)) if k else str(int(v)) for k, v in enumerate(row)) + "\n")
-            self._file.flush()
-
-    def mean(self, start_step: int = 0):
-        """(T_<wall 1>, ...): mean torques (3-vectors) over the rows with step >= start_step."""
-        a = np.array(self.rows, dtype=float).reshape(-1, 2 + 3 * len(self.names))
-        a = a[a[:, 0] >= start_step]
-        if a.shape[0] == 0:
-            raise ValueError("WallTorqueLogger.mean: no rows after start_step")
-        return tuple(a[:, 2 + 3 * k: 5 + 3 * k].mean(axis=0) for k in range(len(self.names)))
-
-    def close(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+    def _values(self, sim, f):
+        return self.walls.torques(sim.state, f).ravel().tolist()
 
 
 # ----------------------------------------------------------------------------- ready-made cases

@@ -214,7 +214,7 @@ class WallForceLogger:
 
     def __init__(self, channel, period: int = 10, filename=None):
         if isinstance(period, bool) or not isinstance(period, int) or period < 1:
-            raise ValueError(f"WallForceLogger: period must be an integer >= 1, got {period!r}")
+            raise ValueError(f"{type(self).__name__}: period must be an integer >= 1, got {period!r}")
         if not hasattr(channel, "wall_types"):
             raise TypeError(f"WallForceLogger: channel must be a wall geometry with wall_types, "
                             f"got {type(channel).__name__}")
@@ -223,17 +223,25 @@ class WallForceLogger:
         self.rows: list = []
         self._file = None
 
-    def act(self, sim):
+    #: CSV column prefix of the logged 3-vectors (Fx_<wall>, ...)
+    PREFIX = "F"
+
+    def _values(self, sim, f):
+        """The logged 3-vector of each wall, concatenated: here the summed pair force."""
         st = sim.state
-        f = sim.f if sim.f2 is None else sim.f + sim.f2
-        row = [sim.step, sim.time]
+        row = []
         for t in self.channel.wall_types:
             row += f[st.type == t].sum(axis=0).tolist()
+        return row
+
+    def act(self, sim):
+        f = sim.f if sim.f2 is None else sim.f + sim.f2
+        row = [sim.step, sim.time] + self._values(sim, f)
         self.rows.append(row)
         if self.filename is not None:
             if self._file is None:
                 self._file = open(self.filename, "w")
-                cols = [f"F{c}_{name}" for name in self.names for c in "xyz"]
+                cols = [f"{self.PREFIX}{c}_{name}" for name in self.names for c in "xyz"]
                 self._file.write("step,time," + ",".join(cols) + "\n")
             self._file.write(",".join(repr(float(v)) if k else str(int(v)) for k, v in enumerate(row)) + "\n")
             self._file.flush()
@@ -247,7 +255,7 @@ class WallForceLogger:
         a = self.array()
         a = a[a[:, 0] >= start_step]
         if a.shape[0] == 0:
-            raise ValueError("WallForceLogger.mean: no rows after start_step")
+            raise ValueError(f"{type(self).__name__}.mean: no rows after start_step")
         return tuple(a[:, 2 + 3 * k: 5 + 3 * k].mean(axis=0) for k in range(len(self.names)))
 
     def close(self):
