@@ -15,8 +15,9 @@ Design (measured in ``shared/perf-notes.md``):
 * Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32).  The first build counts, then
   fills.  Later builds are one pass over the candidates of each chunk of particles into
   per-particle scratch regions sized from the previous build's longest list, copied to the list;
-  a chunk whose regions overflow is counted and filled exactly, so the list never drops a pair.  Particle i's partners are ``neighbors[start[i] : start[i+1] - 1]``
-  (one scratch slot per particle).  Memory is O(N * neighbours).
+  a chunk whose regions overflow is counted and filled exactly, so the list never drops a pair.
+  Particle i's partners are ``neighbors[start[i] : start[i+1] - 1]`` (one scratch slot per
+  particle).  Memory is O(N * neighbours).
 * Only half the stencil's candidates are examined: cells are index-ordered, so a contiguous run
   of candidates is cut to the partners that the ownership rule gives to i.
 * Rebuild trigger: the list is complete while the two largest displacements since the build sum
@@ -399,25 +400,20 @@ class NeighborList:
         counted and filled exactly instead: never a lost pair."""
         count = np.empty(n, np.int64)
         start = np.zeros(n + 1, np.int64)
-        if self.max_count is None:  # first build: count, then fill exactly (no guess to hold)
-            _half_list_pass(*args, 0, n, np.arange(n + 1, dtype=np.int64), np.empty(n, np.int32), count)
-            np.cumsum(count + 1, out=start[1:])
-            nbr = np.empty(int(start[-1]), np.int32)
-            _half_list_pass(*args, 0, n, start, nbr, count)
-            self.max_count = int(count.max()) if n else 0
-            self._last_length = int(start[-1])
-            return start, nbr
-        cap = self._capacity_guess(box, n)
-        chunk = max(self.PAD_MIN_CHUNK, -(-n // self.PAD_CHUNKS))
+        first = self.max_count is None  # one chunk, counted then filled: no size to guess
+        cap = 0 if first else self._capacity_guess(box, n)
+        chunk = max(1, n) if first else max(self.PAD_MIN_CHUNK, -(-n // self.PAD_CHUNKS))
         pad = np.empty(min(n, chunk) * cap, np.int32)
-        nbr = np.empty(int(1.05 * self._last_length) + 64, np.int32)
+        nbr = np.empty(0 if first else int(1.05 * self._last_length) + 64, np.int32)
         for i0 in range(0, n, chunk):
             i1 = min(n, i0 + chunk)
             m = i1 - i0
             c = count[i0:i1]
-            _half_list_pass(*args, i0, i1, np.arange(m + 1, dtype=np.int64) * cap, pad, c)
-            exact = int(c.max()) >= cap
-            if exact:  # a region overflowed: count (one-slot regions), then fill exactly below
+            exact = first
+            if not first:
+                _half_list_pass(*args, i0, i1, np.arange(m + 1, dtype=np.int64) * cap, pad, c)
+                exact = int(c.max()) >= cap
+            if exact:  # count (one-slot regions), then fill exactly below
                 _half_list_pass(*args, i0, i1, np.arange(m + 1, dtype=np.int64), np.empty(m, np.int32), c)
             np.cumsum(c + 1, out=start[i0 + 1:i1 + 1])
             start[i0 + 1:i1 + 1] += start[i0]

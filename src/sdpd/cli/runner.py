@@ -192,6 +192,8 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     if error:
         raise SimulationError(error)
     return summary
+
+
 def _load_restart(case, path):
     """The Simulation saved in the checkpoint ``path``.  A wall case's checkpoint only names its
     wall geometry (the drift hook) and its model holds that geometry: both, and the body forces,
