@@ -150,9 +150,7 @@ def test_one_pass_build_equals_count_and_fill():
         nl, xs, _ = _build(box, x, 1.0, 0.2)
         mean = int(nl.counts().mean())
         ref = NeighborList(1.0, 0.2)
-        ref.PAD_MIN_CHUNK = 10 ** 9  # one chunk ...
-        ref._capacity_guess = lambda box, n: 1  # ... that overflows: counted, then filled exactly
-        ref.build(box, xs)
+        ref.build(box, xs)  # a first build: one chunk, counted then filled exactly
         ri, rj = ref.pairs()
         nl.PAD_MIN_CHUNK, nl.PAD_CHUNKS = 256, 7  # uneven chunks of >= 256 particles
         # all chunks overflow; chunks overflow where the particles crowd (a mix of both paths);

@@ -118,17 +118,19 @@ def _wrap_cell(c, nc):
     return c
 
 
-@nb.njit(**_pjit)
-def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach_z, r2max, i0, i1,
-                    slot, out, count):
-    """Write the half neighbour list of particles ``i0 <= i < i1`` of cell-sorted ``x`` in one
-    pass over the candidates.
+@nb.njit(cache=True, inline="always")
+def walk_candidates(x, i, grid, fast, out, base, last):
+    """Walk the half-stencil candidates of particle ``i`` of cell-sorted ``x``; write each partner
+    within ``r2max`` (the grid's last entry, squared radius) to ``out[base + n]``, n = 0, 1, ...,
+    and return their number.
 
-    Particle i writes its partners to ``out[slot[k] : slot[k+1]]`` and its partner count to
-    ``count[k]``, k = i - i0; the write position is clamped to the region's last slot, so the
-    region must hold ``count[k] + 1`` entries for the list to be complete (the caller checks
-    ``count[k] < slot[k+1] - slot[k]`` and retries with larger regions otherwise).  With
-    one-slot regions (``slot = arange(i1 - i0 + 1)``) this is a pure counting pass.
+    ``grid`` = (L, nc, cell_start, cell_of, offs, noffs, wrap_rule, reach_z, fast, r2max)
+    (:meth:`NeighborList.grid`).  The write position is clamped to ``base + last``, so ``out``
+    must hold ``count + 1`` slots from ``base`` for the result to be complete (callers check).
+    ``fast`` must be a literal: True compiles the common case (>= 5 cells along x and y, a z
+    stencil that does not wrap onto itself), where every candidate's image is fixed per column;
+    False adds the per-pair minimum image along the axes of fewer cells.  Both forms are this
+    one function (:func:`walk_candidates_fast`, :func:`walk_candidates_general`).
 
     Ownership (see the module docstring): particle indices are cell-major, hence slab-major, so
     a pair belongs to the lower index, except across the periodic x boundary (``wrap_rule``:
@@ -136,13 +138,13 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach
     cell of a stencil column is either wholly before or wholly after i in index order (or is
     i's own cell), so ownership restricts each contiguous run of candidates ``[j0, j1)`` to
     ``[max(j0, i+1), j1)`` (or ``[j0, min(j1, i))`` for a column reached across the x
-    boundary): half the candidates are never looked at.  For pairs within r_list this is the
-    minimum-image rule exactly: with n_slab >= 3 there are >= 6 cells along x, so a cell reached
-    by a wrapped offset holds the partner's minimum image and no other cell does.
-    Branch-free: the distance test is unpredictable, so it is arithmetic; every candidate is
-    written and the position advances only on a hit.
+    boundary); columns wholly on the wrong side are skipped before their runs are looked up.
+    For pairs within r_list this is the minimum-image rule exactly: with n_slab >= 3 there are
+    >= 4 cells along x, so a cell reached by a wrapped offset holds the partner's minimum image
+    and no other cell does.  Branch-free: the distance test is unpredictable, so it is
+    arithmetic; every candidate is written and the position advances only on a hit.
     """
-    n = x.shape[0]
+    L, nc, cell_start, cell_of, offs, noffs, wrap_rule, reach_z, _, r2max = grid
     L0 = L[0]
     L1 = L[1]
     L2 = L[2]
@@ -152,78 +154,111 @@ def _half_list_pass(x, L, nc, cell_start, cell_of, wrap_rule, offs, noffs, reach
     nc0 = nc[0]
     nc1 = nc[1]
     nc2 = nc[2]
-    full_z = nc2 < 2 * reach_z + 1
+    full_z = (not fast) and nc2 < 2 * reach_z + 1
     # Along an axis of >= 5 cells each stencil cell is reached by one offset, and a partner
     # within r_list sits in the cell its minimum image falls in: the image is then fixed per
     # column (a shift of 0 or +-L), not per pair.  Axes of fewer cells use the minimum image.
-    mi0 = nc0 < 5
-    mi1 = nc1 < 5
+    mi0 = (not fast) and nc0 < 5
+    mi1 = (not fast) and nc1 < 5
     mi2 = full_z
+    cx = cell_of[i, 0]
+    cy = cell_of[i, 1]
+    cz = cell_of[i, 2]
+    cnt = 0
+    for a in range(noffs[0]):
+        rx = cx + offs[0, a]
+        ccx = _wrap_cell(rx, nc0)
+        before = wrap_rule and (rx < 0 or rx >= nc0)  # partners owned only if index < i
+        if (ccx > cx) if before else (ccx < cx):
+            continue  # the whole plane of columns is on the other side of i in index order
+        xi0 = x[i, 0] + (0.0 if mi0 else (L0 if rx < 0 else (-L0 if rx >= nc0 else 0.0)))
+        for b in range(noffs[1]):
+            ry = cy + offs[1, b]
+            ccy = _wrap_cell(ry, nc1)
+            if ccx == cx and ccy < cy:
+                continue  # a column wholly before i
+            xi1 = x[i, 1] + (0.0 if mi1 else (L1 if ry < 0 else (-L1 if ry >= nc1 else 0.0)))
+            col = (ccx * nc1 + ccy) * nc2
+            # the z-stencil of this column is one or two contiguous runs of cells; with a
+            # second run (across the z face) the first is the one below the face
+            if full_z:
+                z0, z1, z2, z3 = 0, nc2, 0, 0
+                sz1 = 0.0
+            else:
+                lo = cz - reach_z
+                hi = cz + reach_z + 1
+                if lo < 0:
+                    z0, z1, z2, z3 = 0, hi, lo + nc2, nc2
+                    sz1 = L2
+                elif hi > nc2:
+                    z0, z1, z2, z3 = lo, nc2, 0, hi - nc2
+                    sz1 = -L2
+                else:
+                    z0, z1, z2, z3 = lo, hi, 0, 0
+                    sz1 = 0.0
+            for seg in range(2 if z3 > z2 else 1):
+                if seg == 0:
+                    j0 = cell_start[col + z0]
+                    j1 = cell_start[col + z1]
+                    xi2 = x[i, 2]
+                else:
+                    j0 = cell_start[col + z2]
+                    j1 = cell_start[col + z3]
+                    xi2 = x[i, 2] + sz1
+                if before:
+                    j1 = min(j1, i)
+                else:
+                    j0 = max(j0, i + 1)
+                for j in range(j0, j1):
+                    d0 = xi0 - x[j, 0]
+                    d1 = xi1 - x[j, 1]
+                    d2 = xi2 - x[j, 2]
+                    if mi0:
+                        d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)
+                    if mi1:
+                        d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)
+                    if mi2:
+                        d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
+                    out[base + min(cnt, last)] = j
+                    cnt += 1 if d0 * d0 + d1 * d1 + d2 * d2 < r2max else 0
+    return cnt
+
+
+# The two compiled forms of the walk, each compiled once and called (not inlined) by the list
+# pass and by the engine's cell-walk passes: inlined, the walk multiplied the compile time of
+# every generated pass (measured: 60 s instead of 10 s); the call costs a few ns per particle.
+@nb.njit(cache=True)
+def walk_candidates_fast(x, i, grid, out, base, last):
+    """:func:`walk_candidates` with ``fast = True`` (the grid's ``fast`` flag must be set)."""
+    return walk_candidates(x, i, grid, True, out, base, last)
+
+
+@nb.njit(cache=True)
+def walk_candidates_general(x, i, grid, out, base, last):
+    """:func:`walk_candidates` with ``fast = False`` (any grid)."""
+    return walk_candidates(x, i, grid, False, out, base, last)
+
+
+@nb.njit(**_pjit)
+def _half_list_pass(x, grid, i0, i1, slot, out, count):
+    """Write the half neighbour list of particles ``i0 <= i < i1`` of cell-sorted ``x`` in one
+    pass over the candidates (:func:`walk_candidates`).
+
+    Particle i writes its partners to ``out[slot[k] : slot[k+1]]`` and its partner count to
+    ``count[k]``, k = i - i0; the write position is clamped to the region's last slot, so the
+    region must hold ``count[k] + 1`` entries for the list to be complete (the caller checks
+    ``count[k] < slot[k+1] - slot[k]`` and retries with larger regions otherwise).  With
+    one-slot regions (``slot = arange(i1 - i0 + 1)``) this is a pure counting pass.
+    """
+    fast = grid[8]
     for k in nb.prange(i1 - i0):
         i = i0 + k
-        cx = cell_of[i, 0]
-        cy = cell_of[i, 1]
-        cz = cell_of[i, 2]
         base = slot[k]
         last = slot[k + 1] - 1 - base
-        cnt = 0
-        for a in range(noffs[0]):
-            rx = cx + offs[0, a]
-            ccx = _wrap_cell(rx, nc0)
-            before = wrap_rule and (rx < 0 or rx >= nc0)  # partners owned only if index < i
-            xi0 = x[i, 0] + (0.0 if mi0 else (L0 if rx < 0 else (-L0 if rx >= nc0 else 0.0)))
-            for b in range(noffs[1]):
-                ry = cy + offs[1, b]
-                ccy = _wrap_cell(ry, nc1)
-                xi1 = x[i, 1] + (0.0 if mi1 else (L1 if ry < 0 else (-L1 if ry >= nc1 else 0.0)))
-                col = (ccx * nc1 + ccy) * nc2
-                # the z-stencil of this column is one or two contiguous runs of cells; with a
-                # second run (across the z face) the first is the one below the face
-                if full_z:
-                    z0, z1, z2, z3 = 0, nc2, 0, 0
-                    sz0 = 0.0
-                    sz1 = 0.0
-                else:
-                    lo = cz - reach_z
-                    hi = cz + reach_z + 1
-                    if lo < 0:
-                        z0, z1, z2, z3 = 0, hi, lo + nc2, nc2
-                        sz0 = 0.0
-                        sz1 = L2
-                    elif hi > nc2:
-                        z0, z1, z2, z3 = lo, nc2, 0, hi - nc2
-                        sz0 = 0.0
-                        sz1 = -L2
-                    else:
-                        z0, z1, z2, z3 = lo, hi, 0, 0
-                        sz0 = 0.0
-                        sz1 = 0.0
-                for seg in range(2):
-                    if seg == 0:
-                        j0 = cell_start[col + z0]
-                        j1 = cell_start[col + z1]
-                        xi2 = x[i, 2] + sz0
-                    else:
-                        j0 = cell_start[col + z2]
-                        j1 = cell_start[col + z3]
-                        xi2 = x[i, 2] + sz1
-                    if before:
-                        j1 = min(j1, i)
-                    else:
-                        j0 = max(j0, i + 1)
-                    for j in range(j0, j1):
-                        d0 = xi0 - x[j, 0]
-                        d1 = xi1 - x[j, 1]
-                        d2 = xi2 - x[j, 2]
-                        if mi0:
-                            d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)
-                        if mi1:
-                            d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)
-                        if mi2:
-                            d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
-                        out[base + min(cnt, last)] = j
-                        cnt += 1 if d0 * d0 + d1 * d1 + d2 * d2 < r2max else 0
-        count[k] = cnt
+        if fast:
+            count[k] = walk_candidates_fast(x, i, grid, out, base, last)
+        else:
+            count[k] = walk_candidates_general(x, i, grid, out, base, last)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -280,9 +315,15 @@ class NeighborList:
     skin : float
         Extra list radius [length]; the list is rebuilt when a particle has moved more than
         ``skin/2`` since the last build.  Larger skins rebuild less often but hold more pairs.
+    store_pairs : bool
+        True (default): :meth:`build` writes the CSR half list (``start``, ``neighbors``).
+        False: it only sorts the particles into cells and keeps the cell grid (:attr:`grid`),
+        for passes that walk the cells themselves (``sdpd.engine``'s cell-walk passes, used
+        with skin 0, where a list would be written and read once); ``start`` and
+        ``neighbors`` are then built from the build positions when first read.
     """
 
-    def __init__(self, rc: float, skin: float):
+    def __init__(self, rc: float, skin: float, store_pairs: bool = True):
         if not rc > 0:
             raise ValueError(f"NeighborList: rc must be positive, got {rc!r}")
         if not skin >= 0:
@@ -297,6 +338,9 @@ class NeighborList:
         self._last_length = 0  # length of the last build's list (sizes the next one)
         self.cell_divisions = None  # None: chosen from the density (see divisions())
         self.z_divisions = None  # 3D z-cells of r_list / z_divisions; None: 2 x cell divisions
+        self.store_pairs = bool(store_pairs)
+        self.grid = None  # the last build's cell grid (walk_candidates), kept if not store_pairs
+        self._start = self._neighbors = None
 
     # ------------------------------------------------------------------ build
     def sort_permutation(self, box, x):
@@ -362,6 +406,7 @@ class NeighborList:
     def build(self, box, x):
         """Build the list for cell-sorted positions ``x`` (apply :meth:`sort_permutation` first)."""
         self.start = self.neighbors = None  # release the old list before allocating the new one
+        self.grid = None
         self._setup_grid(box, x.shape[0])
         nc = self.nc
         cells = _cell_coords(x, box.L, nc)
@@ -375,9 +420,10 @@ class NeighborList:
         # a relative margin of 1e-12 keeps pairs at r ~ r_list whose distance the force pass,
         # computing the minimum image in another order, may round to below rc (skin = 0)
         r2 = self.r_list ** 2 * (1.0 + 1e-12)
-        wrap_rule = self.n_slab >= 3
-        args = (x, box.L, nc, cell_start, cells, wrap_rule, self._offs, self._noffs, self._reach_z, r2)
-        self.start, self.neighbors = self._chunked_pass(args, box, n)
+        # the common case compiles without per-pair minimum images (walk_candidates)
+        fast = bool(nc[0] >= 5 and nc[1] >= 5 and nc[2] >= 2 * self._reach_z + 1)
+        self.grid = (box.L.astype(np.float64), nc.astype(np.int64), cell_start, cells, self._offs,
+                     self._noffs, self.n_slab >= 3, int(self._reach_z), fast, r2)
         # float32 copy (12 B/particle): its rounding, at most _F32_EPS * L per axis, is taken off
         # the rebuild threshold, so a rebuild is never late
         self.x_build = x.astype(np.float32)
@@ -386,8 +432,47 @@ class NeighborList:
         self.x_build64 = x.copy()
         self._threshold = max(self.skin - 8.0 * _F32_EPS * float(box.L.max()), 0.0)
         self.n_builds += 1
+        if self.store_pairs:
+            self._write_pairs()
 
-    def _chunked_pass(self, args, box, n):
+    def _write_pairs(self):
+        """The CSR half list of the last build's positions and grid."""
+        self._start, self._neighbors = self._chunked_pass(self.x_build64, self.grid)
+        if self.store_pairs:
+            self.grid = None  # (the cell coordinates: 12 B/particle not kept)
+
+    @property
+    def start(self):
+        """CSR row starts (N + 1, int64) of the half list (built on first read if not store_pairs)."""
+        if self._start is None and self.grid is not None:
+            self._write_pairs()
+        return self._start
+
+    @start.setter
+    def start(self, value):
+        self._start = value
+
+    @property
+    def neighbors(self):
+        """Partner indices (int32) of the half list: particle i's are
+        ``neighbors[start[i] : start[i+1] - 1]``."""
+        if self._neighbors is None and self.grid is not None:
+            self._write_pairs()
+        return self._neighbors
+
+    @neighbors.setter
+    def neighbors(self, value):
+        self._neighbors = value
+
+    def walk_capacity(self):
+        """Slots that bound any particle's half-stencil candidates: the particles of three
+        consecutive slabs (a particle's stencil spans its slab and the two beside it)."""
+        c = np.diff(self.slab_start)
+        if c.shape[0] <= 3:
+            return int(self.slab_start[-1]) + 1
+        return int((c + np.roll(c, 1) + np.roll(c, -1)).max()) + 1
+
+    def _chunked_pass(self, x, grid):
         """(start, nbr): the CSR half list, particle i's partners nbr[start[i] : start[i+1] - 1]
         (the last slot of each row is scratch).
 
@@ -398,10 +483,12 @@ class NeighborList:
         last build's length and grows as needed: the scratch regions cost N cap / PAD_CHUNKS
         slots, not N cap.  A chunk whose region overflows (count >= cap) is
         counted and filled exactly instead: never a lost pair."""
+        n = x.shape[0]
+        args = (x, grid)
         count = np.empty(n, np.int64)
         start = np.zeros(n + 1, np.int64)
         first = self.max_count is None  # one chunk, counted then filled: no size to guess
-        cap = 0 if first else self._capacity_guess(box, n)
+        cap = 0 if first else self._capacity_guess()
         chunk = max(1, n) if first else max(self.PAD_MIN_CHUNK, -(-n // self.PAD_CHUNKS))
         pad = np.empty(min(n, chunk) * cap, np.int32)
         nbr = np.empty(0 if first else int(1.05 * self._last_length) + 64, np.int32)
@@ -439,7 +526,7 @@ class NeighborList:
     PAD_CHUNKS = 16
     PAD_MIN_CHUNK = 1024
 
-    def _capacity_guess(self, box, n):
+    def _capacity_guess(self):
         """Slots per particle for the one-pass build: 1.25 x the last build's longest list + 8
         (an overflow only costs a recount of that chunk)."""
         return int(1.25 * self.max_count) + 8
@@ -473,7 +560,10 @@ class NeighborList:
         return i, self.neighbors[keep].astype(np.int64)
 
     def nbytes(self) -> int:
-        return self.start.nbytes + self.neighbors.nbytes + self.x_build.nbytes + self.x_build64.nbytes
+        """Bytes held: the list (if written), the build positions and the kept cell grid."""
+        held = [self._start, self._neighbors, self.x_build, self.x_build64]
+        held += [] if self.grid is None else [self.grid[2], self.grid[3]]
+        return int(sum(a.nbytes for a in held if a is not None))
 
 
 def brute_force_pairs(box, x, rc):

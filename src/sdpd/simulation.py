@@ -45,6 +45,9 @@ class Simulation:
         What to do when dt exceeds the spec Sec. 11.1 limits.
     lees_edwards : sdpd.lees_edwards.LeesEdwards, optional
         Sheared periodic y boundary (spec Sec. 12); inert at shear rate 0.
+    cell_walk : bool, optional
+        Pair passes that walk the cell grid instead of a stored neighbour list (the same
+        result bit for bit); default: when the skin is 0 (:class:`sdpd.engine.PairEngine`).
 
     Hooks (spec Sec. 12; :mod:`sdpd.walls`, :mod:`sdpd.forcing`):
 
@@ -59,7 +62,8 @@ class Simulation:
     """
 
     def __init__(self, state: State, model: PairModel, integrator: VelocityVerlet, seed: int = 0,
-                 skin=None, dt_policy: str = "refuse", step: int = 0, lees_edwards=None):
+                 skin=None, dt_policy: str = "refuse", step: int = 0, lees_edwards=None,
+                 cell_walk=None):
         if not isinstance(state, State):
             raise TypeError("Simulation: state must be a sdpd.State")
         if not isinstance(model, PairModel):
@@ -74,7 +78,7 @@ class Simulation:
         self.lees_edwards = lees_edwards
         v_rms = float(np.sqrt(np.mean(state.v[:, : state.dim] ** 2))) if state.N else 0.0
         self.engine = PairEngine(model, skin, lees_edwards=lees_edwards,
-                                 dt=getattr(integrator, "dt", None), v_rms=v_rms)
+                                 dt=getattr(integrator, "dt", None), v_rms=v_rms, cell_walk=cell_walk)
         self.writers: list = []
         self.loggers: list = []
         self.drift_hooks: list = []

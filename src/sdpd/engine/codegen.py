@@ -109,7 +109,7 @@ def _split(func):
 
 
 def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lees_edwards=False,
-                   slab_virial=False):
+                   slab_virial=False, cell_walk=False):
     """Return (density_pass, force_pass, force_pass_virial) with the given compiled plug-ins inlined.
 
     ``kernel_w`` and ``kernel_f`` are module-level numba functions of the scaled radius u = r/h
@@ -121,13 +121,20 @@ def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lee
     the passes then take L as the 5-vector (L_x, L_y, L_z, delta, gamma-dot L_y)).
     ``slab_virial``: also return the fourth function, ``force_pass_slab_virial`` (the pair
     virial shared among slabs, :mod:`sdpd.engine.slab_virial`), from the same module.
+    ``cell_walk``: passes that walk the cell grid instead of reading a neighbour list
+    (``templates.specialise_cell_walk``; not with ``lees_edwards``).
     """
     kw_mod, kw = _split(kernel_w)
     kf_mod, kf = _split(kernel_f)
     pm, pn = _split(pair)
+    if lees_edwards and cell_walk:
+        raise ValueError("compile_passes: the cell-walk passes have no Lees-Edwards variant")
     if lees_edwards:
         def spec(src, d):
             return templates.specialise_dimension(templates.specialise_lees_edwards(src), d)
+    elif cell_walk:
+        def spec(src, d):
+            return templates.specialise_dimension(templates.specialise_cell_walk(src), d)
     else:
         spec = templates.specialise_dimension
     dens = load_generated(spec(templates.DENSITY_TEMPLATE.format(KW_MOD=kw_mod, KW=kw), dim), (kernel_w,))

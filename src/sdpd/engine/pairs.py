@@ -33,9 +33,14 @@ class PairEngine:
         Sheared y boundary (spec Sec. 12).  When it is active (shear rate != 0) the passes are
         the Lees-Edwards variant and the list is :class:`~sdpd.lees_edwards.LeesEdwardsNeighborList`;
         otherwise the periodic passes run unchanged.
+    cell_walk : bool, optional
+        Walk the cell grid in the pair passes instead of writing and reading a neighbour list
+        (``templates.specialise_cell_walk``: the same pairs in the same order, so the same
+        result bit for bit).  Default: True when the skin is 0 (the list would be rebuilt for
+        every evaluation and read once) and there is no Lees-Edwards boundary.  Requires skin 0.
     """
 
-    def __init__(self, model, skin=None, lees_edwards=None, dt=None, v_rms=None):
+    def __init__(self, model, skin=None, lees_edwards=None, dt=None, v_rms=None, cell_walk=None):
         self.model = model
         rc = model.rc
         if skin is None:  # a model may suggest its own (DPD: fast thermal particles)
@@ -43,8 +48,14 @@ class PairEngine:
             skin = suggest(dt, v_rms) if callable(suggest) else 0.05 * rc
         self.skin = float(skin)
         self.lees_edwards = lees_edwards if (lees_edwards is not None and lees_edwards.active) else None
+        if cell_walk is None:
+            cell_walk = self.skin == 0.0 and self.lees_edwards is None
+        elif cell_walk and (self.skin != 0.0 or self.lees_edwards is not None):
+            raise ValueError(f"PairEngine: cell_walk needs skin 0 and no Lees-Edwards boundary "
+                             f"(skin = {self.skin})")
+        self.cell_walk = bool(cell_walk)
         if self.lees_edwards is None:
-            self.nlist = NeighborList(rc, self.skin)
+            self.nlist = NeighborList(rc, self.skin, store_pairs=not self.cell_walk)
         else:
             from ..lees_edwards import LeesEdwardsNeighborList
             self.nlist = LeesEdwardsNeighborList(rc, self.skin, self.lees_edwards)
@@ -53,7 +64,7 @@ class PairEngine:
         self.split = bool(getattr(model, "split_forces", False))
         self._density_pass, self._force_pass, self._force_pass_virial = compile_passes(
             k.shape_w, k.shape_f, model.pair_function, k.dim, self.n_scalar, self.split,
-            self.lees_edwards is not None)
+            self.lees_edwards is not None, cell_walk=self.cell_walk)
         self._dummy2 = np.zeros((1, 3))
         self._dummy_sc = np.zeros((1, 1))
         self.d = None
@@ -119,7 +130,7 @@ class PairEngine:
             k = self.model.kernel
             self._slab_pass = compile_passes(k.shape_w, k.shape_f, self.model.pair_function, k.dim,
                                              self.n_scalar, self.split, self.lees_edwards is not None,
-                                             slab_virial=True)[3]
+                                             slab_virial=True, cell_walk=self.cell_walk)[3]
 
     @property
     def slab_virial_request(self):
@@ -127,12 +138,21 @@ class PairEngine:
         return self._slab_request
 
     # ------------------------------------------------------------------ passes
+    def _pairs_source(self):
+        """What the passes read the pairs from: (start, nbr), or (grid, cap) when walking cells."""
+        nl = self.nlist
+        if self.cell_walk:
+            if nl.grid is None:
+                raise RuntimeError("PairEngine: no cell grid; update_neighbors() first")
+            return nl.grid, nl.walk_capacity()
+        return nl.start, nl.neighbors
+
     def density(self, state):
         nl, k = self.nlist, self.model.kernel
         if self.d is None or self.d.shape[0] != state.N:
             self.d = np.empty(state.N)
         self._density_pass(state.x, self._box_vector(state), nl.slab_start, nl.phase_slabs, nl.phase_ptr,
-                           nl.start, nl.neighbors, k.rc ** 2, k.w_norm, k.inv_h, k.W0, self.d)
+                           *self._pairs_source(), k.rc ** 2, k.w_norm, k.inv_h, k.W0, self.d)
         return self.d
 
     def forces(self, state, v, step, dt, seed, f, want_virial=False, f2=None, sc=None):
@@ -164,7 +184,7 @@ class PairEngine:
         else:
             sc = self._dummy_sc
         args = (state.x, v, state.id, self.aux, p, self._box_vector(state), np.uint64(seed), np.uint64(step),
-                nl.slab_start, nl.phase_slabs, nl.phase_ptr, nl.start, nl.neighbors, k.rc ** 2, k.f_norm,
+                nl.slab_start, nl.phase_slabs, nl.phase_ptr, *self._pairs_source(), k.rc ** 2, k.f_norm,
                 k.inv_h, f, f2, sc, vir)
         if want_virial and self._slab_request is not None:
             axis, lo, hi, bins = self._slab_request

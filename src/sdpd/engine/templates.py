@@ -305,3 +305,38 @@ def specialise_lees_edwards(src: str) -> str:
     return (src.replace(xy_sep, le_sep)
                .replace(head, head + "    le_shift = L[3]\n    le_vel = L[4]\n")
                .replace("vi0 - v[j, 0]", "vi0 - v[j, 0] - sy * le_vel"))
+
+
+_LIST_LOOP = ("                for k in range(start[i], start[i + 1] - 1):\n"
+              "                    j = nbr[k]\n")
+_WALK_LOOP = ("                if fast:  # the two compiled forms of the one walk (walk_candidates)\n"
+              "                    nhit = _walk_fast(x, i, grid, buf, 0, cap)\n"
+              "                else:\n"
+              "                    nhit = _walk_general(x, i, grid, buf, 0, cap)\n"
+              "                for k in range(nhit):\n"
+              "                    j = buf[k]\n")
+
+
+def specialise_cell_walk(src: str) -> str:
+    """Cell-walk variant of a pass: no stored neighbour list.
+
+    Each particle's partners are found by walking its half stencil of cells
+    (:func:`sdpd.neighbors.walk_candidates`, the same walk that writes the list) into a
+    per-slab buffer of ``cap + 1`` slots, then the unchanged pair body runs over the buffer.
+    The passes take ``grid, cap`` (``NeighborList.grid`` and ``walk_capacity()``) where the list
+    passes take ``start, nbr``.  Partners come in the list's order, so a cell-walk pass gives
+    the list pass's result bit for bit.  Valid only at the positions of the last build (skin 0:
+    the engine rebuilds the cells before every evaluation).
+    """
+    sig_old, sig_new = "phase_ptr, start, nbr,", "phase_ptr, grid, cap,"
+    slab = "            s = phase_slabs[p0 + q]\n"
+    head = "    n = x.shape[0]\n"
+    imp = "import numpy as np\n"
+    for piece in (sig_old, slab, head, imp, _LIST_LOOP):
+        assert piece in src, "template changed: update specialise_cell_walk"
+    return (src.replace(sig_old, sig_new)
+               .replace(slab, slab + "            buf = np.empty(cap + 1, np.int32)  # partners of one particle\n")
+               .replace(head, head + "    fast = grid[8]\n")
+               .replace(imp, imp + "from sdpd.neighbors import walk_candidates_fast as _walk_fast, "
+                                   "walk_candidates_general as _walk_general\n", 1)
+               .replace(_LIST_LOOP, _WALK_LOOP))

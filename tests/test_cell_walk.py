@@ -1,0 +1,81 @@
+"""Cell-walk pair passes (skin 0): the passes walk the cell grid instead of a stored neighbour list
+(sdpd.engine.templates.specialise_cell_walk, sdpd.neighbors.walk_candidates).  They visit the same
+pairs in the same order as the list passes, so every result must be the same bit for bit: forces,
+densities, the virial and the slab virial, over a run with a rebuild at every step."""
+import numpy as np
+import pytest
+
+import sdpd
+from sdpd.experiments.common import random_fluid_state
+from sdpd.models import DPD, ManyBodyDPD
+from sdpd.neighbors import NeighborList
+
+
+def _dpd_3d():
+    st = random_fluid_state((6.0, 5.0, 7.0), 3.0, 1.0, seed=4)
+    return st, DPD(a=25.0, gamma=4.5, kT=1.0, rc=1.0), sdpd.VelocityVerlet(0.04)
+
+
+def _mdpd_3d():  # a density pass (the many-body density) as well as the force pass
+    st = random_fluid_state((6.0, 6.0, 6.0), 3.0, 1.0, seed=5)
+    return st, ManyBodyDPD(A=-40.0, B=25.0, gamma=4.5, r_d=0.75, kT=1.0, rc=1.0), sdpd.VelocityVerlet(0.02)
+
+
+def _sdpd_2d():  # a kernel-summed density, 2D (z terms folded away), few cells along y
+    st = sdpd.fluid_state("hexagonal", (12, 5), spacing=1.0, rho0=1.0, kT=0.5, seed=6)
+    model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=2.5, dim=2), sdpd.TaitEOS(rho0=1.0, c0=10.0),
+                                eta=0.5, kT=0.5)
+    return st, model, sdpd.VelocityVerlet(0.01)
+
+
+def _run(make, cell_walk, steps=25):
+    st, model, integ = make()
+    sim = sdpd.Simulation(st, model, integ, seed=9, skin=0.0, dt_policy="ignore", cell_walk=cell_walk)
+    assert sim.engine.cell_walk is cell_walk and sim.engine.nlist.store_pairs is (not cell_walk)
+    sim.run(steps)
+    th = sim.thermo()  # the virial pass
+    sim.engine.request_slab_virial(1, 0.0, float(st.box.L[1]), 4)
+    f = np.empty_like(sim.f)
+    sim.engine.forces(sim.state, sim.state.v, sim.step, integ.dt, sim.seed, f, True, None, None)
+    o = np.argsort(sim.state.id)
+    return sim, dict(x=sim.state.x[o], v=sim.state.v[o], f=f[o], slab=sim.engine.slab_virial.copy(),
+                     P=np.array([th["P_conservative"], th["P_dissipative"], th["P_random"], th["Pxy"]]),
+                     d=None if sim.engine.d is None else sim.engine.d[o].copy())
+
+
+@pytest.mark.parametrize("make", [_dpd_3d, _mdpd_3d, _sdpd_2d], ids=["dpd3d", "mdpd3d", "sdpd2d"])
+def test_cell_walk_equals_list_bit_for_bit(make):
+    sim_l, ref = _run(make, False)
+    sim_w, got = _run(make, True)
+    assert sim_w.engine.nlist.n_builds == sim_l.engine.nlist.n_builds >= 25  # a build per step
+    for key, a in ref.items():
+        if a is None:
+            assert got[key] is None
+        else:
+            assert np.array_equal(a, got[key]), key
+    assert np.abs(ref["slab"]).max() > 0 and np.abs(ref["f"]).max() > 0
+
+
+def test_cell_walk_is_the_default_at_skin_zero_only():
+    st, model, integ = _dpd_3d()
+    assert sdpd.Simulation(st.copy(), model, integ, seed=1, skin=0.0).engine.cell_walk
+    assert not sdpd.Simulation(st.copy(), model, integ, seed=1, skin=0.2).engine.cell_walk
+    with pytest.raises(ValueError, match="cell_walk needs skin 0"):
+        sdpd.Simulation(st.copy(), model, integ, seed=1, skin=0.2, cell_walk=True)
+
+
+def test_cell_walk_list_on_demand_equals_stored_list():
+    """Without stored pairs, reading start/neighbors builds the list of the last build's
+    positions: the same as a list built directly (analysis and guards read it)."""
+    st, model, integ = _dpd_3d()
+    sim = sdpd.Simulation(st, model, integ, seed=1, skin=0.0)
+    sim.run(3)
+    nl = sim.engine.nlist
+    assert nl._start is None and nl.grid is not None
+    ref = NeighborList(nl.rc, 0.0)
+    ref.build(sim.state.box, sim.state.x)
+    (i, j), (ri, rj) = nl.pairs(), ref.pairs()  # (each row's last slot is scratch)
+    assert np.array_equal(nl.start, ref.start) and np.array_equal(i, ri) and np.array_equal(j, rj)
+    assert nl.n_pairs == ref.n_pairs > 0
+    # the walk's per-particle buffer bounds every particle's candidates
+    assert nl.walk_capacity() > ref.counts().max()
