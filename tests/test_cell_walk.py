@@ -28,32 +28,39 @@ def _sdpd_2d():  # a kernel-summed density, 2D (z terms folded away), few cells 
     return st, model, sdpd.VelocityVerlet(0.01)
 
 
-def _run(make, cell_walk, steps=25):
+def _run(make, cell_walk, slab, steps=25):
     st, model, integ = make()
     sim = sdpd.Simulation(st, model, integ, seed=9, skin=0.0, dt_policy="ignore", cell_walk=cell_walk)
     assert sim.engine.cell_walk is cell_walk and sim.engine.nlist.store_pairs is (not cell_walk)
     sim.run(steps)
     th = sim.thermo()  # the virial pass
-    sim.engine.request_slab_virial(1, 0.0, float(st.box.L[1]), 4)
-    f = np.empty_like(sim.f)
-    sim.engine.forces(sim.state, sim.state.v, sim.step, integ.dt, sim.seed, f, True, None, None)
+    out = dict(P=np.array([th["P_conservative"], th["P_dissipative"], th["P_random"], th["Pxy"]]))
     o = np.argsort(sim.state.id)
-    return sim, dict(x=sim.state.x[o], v=sim.state.v[o], f=f[o], slab=sim.engine.slab_virial.copy(),
-                     P=np.array([th["P_conservative"], th["P_dissipative"], th["P_random"], th["Pxy"]]),
-                     d=None if sim.engine.d is None else sim.engine.d[o].copy())
+    if slab:  # (a third compiled pass per variant: only where asked, it costs compile time)
+        sim.engine.request_slab_virial(1, 0.0, float(st.box.L[1]), 4)
+        f = np.empty_like(sim.f)
+        sim.engine.forces(sim.state, sim.state.v, sim.step, integ.dt, sim.seed, f, True, None, None)
+        out.update(f=f[o], slab=sim.engine.slab_virial.copy())
+        assert np.abs(out["slab"]).max() > 0 and np.abs(f).max() > 0
+    out.update(x=sim.state.x[o], v=sim.state.v[o], d=None if sim.engine.d is None else sim.engine.d[o].copy())
+    return sim, out
 
 
-@pytest.mark.parametrize("make", [_dpd_3d, _mdpd_3d, _sdpd_2d], ids=["dpd3d", "mdpd3d", "sdpd2d"])
-def test_cell_walk_equals_list_bit_for_bit(make):
-    sim_l, ref = _run(make, False)
-    sim_w, got = _run(make, True)
+@pytest.mark.parametrize("make,slab", [
+    (_dpd_3d, True),    # force, virial and slab-virial passes
+    (_mdpd_3d, False),  # with the density pass
+    pytest.param(_sdpd_2d, True, marks=pytest.mark.slow),  # 2D (compiles two more pass sets)
+], ids=["dpd3d", "mdpd3d", "sdpd2d"])
+def test_cell_walk_equals_list_bit_for_bit(make, slab):
+    sim_l, ref = _run(make, False, slab)
+    sim_w, got = _run(make, True, slab)
     assert sim_w.engine.nlist.n_builds == sim_l.engine.nlist.n_builds >= 25  # a build per step
+    assert ref.keys() == got.keys()
     for key, a in ref.items():
         if a is None:
             assert got[key] is None
         else:
             assert np.array_equal(a, got[key]), key
-    assert np.abs(ref["slab"]).max() > 0 and np.abs(ref["f"]).max() > 0
 
 
 def test_cell_walk_is_the_default_at_skin_zero_only():

@@ -22,6 +22,9 @@ Design (measured in ``shared/perf-notes.md``):
   of candidates is cut to the partners that the ownership rule gives to i.
 * Rebuild trigger: the list is complete while the two largest displacements since the build sum
   to less than the skin (no pair distance can have shrunk by more).
+* Without a list (``store_pairs=False``, the engine's cell-walk passes at skin 0): a build only
+  sorts and grids the particles; the passes call the same walk (:func:`walk_candidates`) per
+  particle, so they see the list's pairs in the list's order.
 
 Ghost particles (a later MPI decomposition) enter as extra rows with their own global ids; the
 pair noise is keyed by global ids, so pairs that straddle a domain draw identical numbers on
@@ -424,13 +427,15 @@ class NeighborList:
         fast = bool(nc[0] >= 5 and nc[1] >= 5 and nc[2] >= 2 * self._reach_z + 1)
         self.grid = (box.L.astype(np.float64), nc.astype(np.int64), cell_start, cells, self._offs,
                      self._noffs, self.n_slab >= 3, int(self._reach_z), fast, r2)
-        # float32 copy (12 B/particle): its rounding, at most _F32_EPS * L per axis, is taken off
-        # the rebuild threshold, so a rebuild is never late
-        self.x_build = x.astype(np.float32)
-        # the exact build positions (24 B/particle): a checkpoint stores them so that a restart
-        # rebuilds the identical list, and so the identical summation order (sdpd.io.checkpoint)
-        self.x_build64 = x.copy()
         self._threshold = max(self.skin - 8.0 * _F32_EPS * float(box.L.max()), 0.0)
+        # float32 copy (12 B/particle) for the rebuild test: its rounding, at most _F32_EPS * L
+        # per axis, is taken off the rebuild threshold, so a rebuild is never late.  (None
+        # with no threshold: then every call rebuilds.)
+        self.x_build = x.astype(np.float32) if self._threshold > 0.0 else None
+        # the exact build positions (24 B/particle): a checkpoint stores them so that a restart
+        # rebuilds the identical list, and so the identical summation order (sdpd.io.checkpoint);
+        # the list on demand (store_pairs False) is built from them
+        self.x_build64 = x.copy()
         self.n_builds += 1
         if self.store_pairs:
             self._write_pairs()

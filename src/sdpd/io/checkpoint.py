@@ -490,7 +490,7 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
         from ..lees_edwards import LeesEdwards
         sim.drift_hooks = [h for h in sim.drift_hooks if h is le] + [
             h for h in drift_hooks if not isinstance(h, LeesEdwards)]
-    if nl.x_build is not None:
+    if x_build is not None:  # the list (or cell grid) was restored: the densities of that build
         eng.density(st)
     eng.virial, eng.virial_step = virial, virial_step
     sim.step = step
