@@ -71,8 +71,11 @@ def count_pairs_within(sim, rc, chunk=8192):
     for i0 in range(0, st.N, chunk):
         i1 = min(st.N, i0 + chunk)
         a, b = start[i0], start[i1]
-        ii = np.repeat(np.arange(i0, i1), np.diff(start[i0:i1 + 1]))
-        d = x[ii] - x[nbr[a:b]]
+        counts = np.diff(start[i0:i1 + 1]) - 1  # the last slot of each row is scratch
+        keep = np.ones(b - a, bool)
+        keep[start[i0 + 1:i1 + 1] - 1 - a] = False
+        ii = np.repeat(np.arange(i0, i1), counts)
+        d = x[ii] - x[nbr[a:b][keep]]
         d -= L * np.rint(d / L)
         total += int(np.count_nonzero((d * d).sum(1) < rc * rc))
     return total

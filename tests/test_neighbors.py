@@ -162,6 +162,8 @@ def test_one_pass_build_equals_count_and_fill():
             nl.build(box, xs)
             i, j = nl.pairs()
             assert np.array_equal(nl.start, ref.start) and np.array_equal(i, ri) and np.array_equal(j, rj)
+            # every scratch slot holds its row's own index (no stale memory in the list)
+            assert np.array_equal(nl.neighbors[nl.start[1:] - 1], np.arange(xs.shape[0]))
 
 
 class _CheckPairs:

@@ -479,7 +479,7 @@ class NeighborList:
 
     def _chunked_pass(self, x, grid):
         """(start, nbr): the CSR half list, particle i's partners nbr[start[i] : start[i+1] - 1]
-        (the last slot of each row is scratch).
+        (the last slot of each row is scratch, set to i).
 
         The first build counts, then fills (two passes, exact sizes).  Later builds take the
         particles in chunks of consecutive indices (PAD_CHUNKS of them, at least PAD_MIN_CHUNK
@@ -520,6 +520,9 @@ class NeighborList:
                 _compact(pad, cap, c, start[i0:i1], nbr)
         del pad
         total = int(start[-1])
+        # each row's scratch slot holds the row's own index: every entry is a valid particle
+        # index (the slot is never read as a partner; it would otherwise hold stale memory)
+        nbr[start[1:] - 1] = np.arange(n, dtype=np.int32)
         self.max_count = int(count.max()) if n else 0
         self._last_length = total
         if nbr.shape[0] > total + total // 8 + 64:
