@@ -196,3 +196,61 @@ def test_engine_list_never_misses_a_pair_during_a_run(dim):
     sim.loggers.append(chk)
     sim.run(60)
     assert chk.checked == 61 and sim.engine.nlist.n_builds > 5
+
+
+def test_vector_distance_test_equals_scalar_test():
+    """sdpd.cell_walk.distance_hits (LANES candidates per vector test, compress store) writes
+    exactly the candidates the scalar test keeps, in order, for every count of valid lanes,
+    including pairs placed within one rounding of the radius."""
+    import numba as nb
+    from sdpd.cell_walk import LANES, distance_hits, positions_by_axis
+
+    @nb.njit
+    def run(xs, starts, ns, xi, r2, out):
+        counts = np.empty(starts.shape[0], np.int64)
+        for q in range(starts.shape[0]):
+            counts[q] = distance_hits(xs[0], xs[1], xs[2], starts[q], ns[q], xi[q, 0], xi[q, 1],
+                                      xi[q, 2], r2, out, q * LANES)
+        return counts
+
+    rng = np.random.default_rng(3)
+    n = 400
+    x = rng.uniform(0.0, 3.0, (n, 3))
+    xi = rng.uniform(0.0, 3.0, (n, 3))
+    d = xi - x
+    r2 = 1.0
+    # a third of the candidates exactly at, or a rounding from, the radius
+    near = rng.random(n) < 0.3
+    x[near] = xi[near] - d[near] / np.linalg.norm(d[near], axis=1)[:, None] * (1.0 + rng.choice([-1, 0, 1], near.sum())[:, None] * 1e-16)
+    xs = positions_by_axis(x)
+    assert xs.shape == (3, n + LANES) and np.array_equal(xs[:, :n].T, x)
+    starts = rng.integers(0, n, n)
+    ns = rng.integers(0, LANES + 3, n)  # 0 .. more than LANES valid lanes
+    out = np.full(n * LANES, -1, np.int32)
+    counts = run(xs, starts, ns, xi, r2, out)
+    xpad = xs.T
+    for q in range(n):
+        k = starts[q] + np.arange(min(ns[q], LANES))
+        dd = xi[q] - xpad[k]
+        keep = k[(dd[:, 0] * dd[:, 0] + dd[:, 1] * dd[:, 1]) + dd[:, 2] * dd[:, 2] < r2]
+        assert counts[q] == keep.shape[0]
+        assert np.array_equal(out[q * LANES: q * LANES + counts[q]], keep)
+
+
+def test_sort_and_build_equals_sort_permute_build():
+    """NeighborList.sort_and_build (the cells computed once) gives the permutation, grid and
+    list of sort_permutation, permuting, then build; without a stored list the build positions
+    come from the grid's coordinates by axis."""
+    rng = np.random.default_rng(5)
+    box = sdpd.Box([9.0, 7.0, 8.0])
+    x = rng.uniform(0, 1, (2500, 3)) * box.L
+    ref, xs, perm = _build(box, x, 1.0, 0.0)
+    for store in (True, False):
+        nl = NeighborList(1.0, 0.0, store_pairs=store)
+        p = nl.sort_and_build(box, x)
+        assert np.array_equal(p, perm)
+        assert np.array_equal(nl.slab_start, ref.slab_start)
+        assert np.array_equal(nl.x_build64, xs)
+        assert np.array_equal(nl.start, ref.start) and np.array_equal(nl.neighbors, ref.neighbors)
+    cells = sdpd.neighbors._cell_coords(xs, box.L, nl.nc)  # the cells of the sorted positions
+    assert np.array_equal(nl.grid[3], cells)

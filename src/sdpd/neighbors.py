@@ -35,6 +35,9 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .cell_walk import (LANES, positions_by_axis, walk_candidates, walk_candidates_fast,  # noqa: F401
+                        walk_candidates_general)
+
 __all__ = ["NeighborList", "brute_force_pairs"]
 
 _pjit = dict(cache=True, parallel=True, fastmath=True)
@@ -95,7 +98,9 @@ def _cell_starts(keys, ncell):
 
 
 @nb.njit(cache=True)
-def _counting_sort(keys, nkeys):
+def _counting_sort_starts(keys, nkeys):
+    """(perm, start): the stable order of ``keys`` and the first position of each key in it
+    (nkeys + 1 entries, the last = n)."""
     n = keys.shape[0]
     counts = np.zeros(nkeys + 1, np.int64)
     for i in range(n):
@@ -108,138 +113,22 @@ def _counting_sort(keys, nkeys):
         k = keys[i]
         perm[pos[k]] = i
         pos[k] += 1
-    return perm
-
-
-@nb.njit(cache=True, inline="always")
-def _wrap_cell(c, nc):
-    """c mod nc for c in [-nc, 2 nc), without an integer division."""
-    if c >= nc:
-        return c - nc
-    if c < 0:
-        return c + nc
-    return c
-
-
-@nb.njit(cache=True, inline="always")
-def walk_candidates(x, i, grid, fast, out, base, last):
-    """Walk the half-stencil candidates of particle ``i`` of cell-sorted ``x``; write each partner
-    within ``r2max`` (the grid's last entry, squared radius) to ``out[base + n]``, n = 0, 1, ...,
-    and return their number.
-
-    ``grid`` = (L, nc, cell_start, cell_of, offs, noffs, wrap_rule, reach_z, fast, r2max)
-    (:meth:`NeighborList.grid`).  The write position is clamped to ``base + last``, so ``out``
-    must hold ``count + 1`` slots from ``base`` for the result to be complete (callers check).
-    ``fast`` must be a literal: True compiles the common case (>= 5 cells along x and y, a z
-    stencil that does not wrap onto itself), where every candidate's image is fixed per column;
-    False adds the per-pair minimum image along the axes of fewer cells.  Both forms are this
-    one function (:func:`walk_candidates_fast`, :func:`walk_candidates_general`).
-
-    Ownership (see the module docstring): particle indices are cell-major, hence slab-major, so
-    a pair belongs to the lower index, except across the periodic x boundary (``wrap_rule``:
-    n_slab >= 3) where it belongs to the higher one (slab n_slab - 1 precedes slab 0).  Every
-    cell of a stencil column is either wholly before or wholly after i in index order (or is
-    i's own cell), so ownership restricts each contiguous run of candidates ``[j0, j1)`` to
-    ``[max(j0, i+1), j1)`` (or ``[j0, min(j1, i))`` for a column reached across the x
-    boundary); columns wholly on the wrong side are skipped before their runs are looked up.
-    For pairs within r_list this is the minimum-image rule exactly: with n_slab >= 3 there are
-    >= 4 cells along x, so a cell reached by a wrapped offset holds the partner's minimum image
-    and no other cell does.  Branch-free: the distance test is unpredictable, so it is
-    arithmetic; every candidate is written and the position advances only on a hit.
-    """
-    L, nc, cell_start, cell_of, offs, noffs, wrap_rule, reach_z, _, r2max = grid
-    L0 = L[0]
-    L1 = L[1]
-    L2 = L[2]
-    h0 = 0.5 * L0
-    h1 = 0.5 * L1
-    h2 = 0.5 * L2
-    nc0 = nc[0]
-    nc1 = nc[1]
-    nc2 = nc[2]
-    full_z = (not fast) and nc2 < 2 * reach_z + 1
-    # Along an axis of >= 5 cells each stencil cell is reached by one offset, and a partner
-    # within r_list sits in the cell its minimum image falls in: the image is then fixed per
-    # column (a shift of 0 or +-L), not per pair.  Axes of fewer cells use the minimum image.
-    mi0 = (not fast) and nc0 < 5
-    mi1 = (not fast) and nc1 < 5
-    mi2 = full_z
-    cx = cell_of[i, 0]
-    cy = cell_of[i, 1]
-    cz = cell_of[i, 2]
-    cnt = 0
-    for a in range(noffs[0]):
-        rx = cx + offs[0, a]
-        ccx = _wrap_cell(rx, nc0)
-        before = wrap_rule and (rx < 0 or rx >= nc0)  # partners owned only if index < i
-        if (ccx > cx) if before else (ccx < cx):
-            continue  # the whole plane of columns is on the other side of i in index order
-        xi0 = x[i, 0] + (0.0 if mi0 else (L0 if rx < 0 else (-L0 if rx >= nc0 else 0.0)))
-        for b in range(noffs[1]):
-            ry = cy + offs[1, b]
-            ccy = _wrap_cell(ry, nc1)
-            if ccx == cx and ccy < cy:
-                continue  # a column wholly before i
-            xi1 = x[i, 1] + (0.0 if mi1 else (L1 if ry < 0 else (-L1 if ry >= nc1 else 0.0)))
-            col = (ccx * nc1 + ccy) * nc2
-            # the z-stencil of this column is one or two contiguous runs of cells; with a
-            # second run (across the z face) the first is the one below the face
-            if full_z:
-                z0, z1, z2, z3 = 0, nc2, 0, 0
-                sz1 = 0.0
-            else:
-                lo = cz - reach_z
-                hi = cz + reach_z + 1
-                if lo < 0:
-                    z0, z1, z2, z3 = 0, hi, lo + nc2, nc2
-                    sz1 = L2
-                elif hi > nc2:
-                    z0, z1, z2, z3 = lo, nc2, 0, hi - nc2
-                    sz1 = -L2
-                else:
-                    z0, z1, z2, z3 = lo, hi, 0, 0
-                    sz1 = 0.0
-            for seg in range(2 if z3 > z2 else 1):
-                if seg == 0:
-                    j0 = cell_start[col + z0]
-                    j1 = cell_start[col + z1]
-                    xi2 = x[i, 2]
-                else:
-                    j0 = cell_start[col + z2]
-                    j1 = cell_start[col + z3]
-                    xi2 = x[i, 2] + sz1
-                if before:
-                    j1 = min(j1, i)
-                else:
-                    j0 = max(j0, i + 1)
-                for j in range(j0, j1):
-                    d0 = xi0 - x[j, 0]
-                    d1 = xi1 - x[j, 1]
-                    d2 = xi2 - x[j, 2]
-                    if mi0:
-                        d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)
-                    if mi1:
-                        d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)
-                    if mi2:
-                        d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
-                    out[base + min(cnt, last)] = j
-                    cnt += 1 if d0 * d0 + d1 * d1 + d2 * d2 < r2max else 0
-    return cnt
-
-
-# The two compiled forms of the walk, each compiled once and called (not inlined) by the list
-# pass and by the engine's cell-walk passes: inlined, the walk multiplied the compile time of
-# every generated pass (measured: 60 s instead of 10 s); the call costs a few ns per particle.
-@nb.njit(cache=True)
-def walk_candidates_fast(x, i, grid, out, base, last):
-    """:func:`walk_candidates` with ``fast = True`` (the grid's ``fast`` flag must be set)."""
-    return walk_candidates(x, i, grid, True, out, base, last)
+    return perm, counts
 
 
 @nb.njit(cache=True)
-def walk_candidates_general(x, i, grid, out, base, last):
-    """:func:`walk_candidates` with ``fast = False`` (any grid)."""
-    return walk_candidates(x, i, grid, False, out, base, last)
+def _counting_sort(keys, nkeys):
+    return _counting_sort_starts(keys, nkeys)[0]
+
+
+@nb.njit(cache=True, parallel=True)
+def _gather_rows(a, perm):
+    out = np.empty_like(a)
+    for k in nb.prange(perm.shape[0]):
+        p = perm[k]
+        for c in range(a.shape[1]):
+            out[k, c] = a[p, c]
+    return out
 
 
 @nb.njit(**_pjit)
@@ -254,14 +143,18 @@ def _half_list_pass(x, grid, i0, i1, slot, out, count):
     one-slot regions (``slot = arange(i1 - i0 + 1)``) this is a pure counting pass.
     """
     fast = grid[8]
+    xs = grid[10]
+    xs0 = xs[0]
+    xs1 = xs[1]
+    xs2 = xs[2]
     for k in nb.prange(i1 - i0):
         i = i0 + k
         base = slot[k]
         last = slot[k + 1] - 1 - base
         if fast:
-            count[k] = walk_candidates_fast(x, i, grid, out, base, last)
+            count[k] = walk_candidates_fast(x, xs0, xs1, xs2, i, grid, out, base, last)
         else:
-            count[k] = walk_candidates_general(x, i, grid, out, base, last)
+            count[k] = walk_candidates_general(x, xs0, xs1, xs2, i, grid, out, base, last)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -336,7 +229,7 @@ class NeighborList:
         self.r_list = self.rc + self.skin
         self.n_builds = 0
         self.x_build = None
-        self.x_build64 = None
+        self._x_build64 = None
         self.max_count = None  # longest list of the last build (sizes the next one)
         self._last_length = 0  # length of the last build's list (sizes the next one)
         self.cell_divisions = None  # None: chosen from the density (see divisions())
@@ -408,41 +301,82 @@ class NeighborList:
 
     def build(self, box, x):
         """Build the list for cell-sorted positions ``x`` (apply :meth:`sort_permutation` first)."""
-        self.start = self.neighbors = None  # release the old list before allocating the new one
-        self.grid = None
+        self._release()
         self._setup_grid(box, x.shape[0])
         nc = self.nc
         cells = _cell_coords(x, box.L, nc)
-        ncell = int(np.prod(nc))
-        cell_start = _cell_starts(_cell_keys(cells, nc), ncell)
-        if ncell and cell_start[0] < 0:
+        cell_start = _cell_starts(_cell_keys(cells, nc), int(np.prod(nc)))
+        if cell_start.shape[0] > 1 and cell_start[0] < 0:
             raise RuntimeError("NeighborList.build: positions are not cell-sorted")
+        self._finish_build(box, x, cells, cell_start, positions_by_axis(x))
+
+    def sort_and_build(self, box, x):
+        """Sort and build in one: returns ``perm``, the cell-major order of ``x``, and builds for
+        ``x[perm]``, which the caller must then make the positions (``State.permute(perm)``).
+
+        The same result as ``perm = sort_permutation(box, x)``, permuting, then ``build``, with
+        the cells computed once (the counting sort's offsets are the cell starts)."""
+        self._release()
+        self._setup_grid(box, x.shape[0])
+        nc = self.nc
+        cells = _cell_coords(x, box.L, nc)
+        perm, cell_start = _counting_sort_starts(_cell_keys(cells, nc), int(np.prod(nc)))
+        self._finish_build(box, None, _gather_rows(cells, perm), cell_start,
+                           positions_by_axis(x, perm))
+        return perm
+
+    def _release(self):
+        self.start = self.neighbors = None  # release the old list before allocating the new one
+        self.grid = None
+        self._x_build64 = None
+
+    def _finish_build(self, box, x, cells, cell_start, xs):
+        """The grid, slabs and build positions from the sorted cells; then the list if stored.
+        ``x``: the sorted positions, or None (then taken from ``xs``)."""
+        nc = self.nc
         slab_bounds = np.arange(self.n_slab + 1) * self._cells_per_slab
         self.slab_start = np.searchsorted(cells[:, 0], slab_bounds).astype(np.int64)
-        n = x.shape[0]
         # a relative margin of 1e-12 keeps pairs at r ~ r_list whose distance the force pass,
         # computing the minimum image in another order, may round to below rc (skin = 0)
         r2 = self.r_list ** 2 * (1.0 + 1e-12)
         # the common case compiles without per-pair minimum images (walk_candidates)
         fast = bool(nc[0] >= 5 and nc[1] >= 5 and nc[2] >= 2 * self._reach_z + 1)
         self.grid = (box.L.astype(np.float64), nc.astype(np.int64), cell_start, cells, self._offs,
-                     self._noffs, self.n_slab >= 3, int(self._reach_z), fast, r2)
+                     self._noffs, self.n_slab >= 3, int(self._reach_z), fast, r2, xs)
         self._threshold = max(self.skin - 8.0 * _F32_EPS * float(box.L.max()), 0.0)
-        # float32 copy (12 B/particle) for the rebuild test: its rounding, at most _F32_EPS * L
-        # per axis, is taken off the rebuild threshold, so a rebuild is never late.  (None
-        # with no threshold: then every call rebuilds.)
-        self.x_build = x.astype(np.float32) if self._threshold > 0.0 else None
-        # the exact build positions (24 B/particle): a checkpoint stores them so that a restart
-        # rebuilds the identical list, and so the identical summation order (sdpd.io.checkpoint);
-        # the list on demand (store_pairs False) is built from them
-        self.x_build64 = x.copy()
         self.n_builds += 1
+        # the exact build positions (24 B/particle): a checkpoint stores them so that a restart
+        # rebuilds the identical list, and so the identical summation order (sdpd.io.checkpoint).
+        # Kept with a stored list; without one they are read from the grid's copy by axis.
+        if self.store_pairs:
+            self._x_build64 = x.copy() if x is not None else self.x_build64
+        if self._threshold > 0.0:
+            # float32 copy (12 B/particle) for the rebuild test: its rounding, at most
+            # _F32_EPS * L per axis, is taken off the rebuild threshold, so a rebuild is never
+            # late.  (None with no threshold: then every call rebuilds.)
+            self.x_build = (x if x is not None else self.x_build64).astype(np.float32)
+        else:
+            self.x_build = None
         if self.store_pairs:
             self._write_pairs()
 
+    @property
+    def x_build64(self):
+        """The positions of the last build, (N, 3) float64 (from the grid's copy by axis when no
+        list is stored)."""
+        if self._x_build64 is None and self.grid is not None:
+            xs = self.grid[10]
+            return np.ascontiguousarray(xs[:, : xs.shape[1] - LANES].T)
+        return self._x_build64
+
+    @x_build64.setter
+    def x_build64(self, value):
+        self._x_build64 = value
+
     def _write_pairs(self):
         """The CSR half list of the last build's positions and grid."""
-        self._start, self._neighbors = self._chunked_pass(self.x_build64, self.grid)
+        x = self.x_build64
+        self._start, self._neighbors = self._chunked_pass(x, self.grid)
         if self.store_pairs:
             self.grid = None  # (the cell coordinates: 12 B/particle not kept)
 
@@ -569,8 +503,8 @@ class NeighborList:
 
     def nbytes(self) -> int:
         """Bytes held: the list (if written), the build positions and the kept cell grid."""
-        held = [self._start, self._neighbors, self.x_build, self.x_build64]
-        held += [] if self.grid is None else [self.grid[2], self.grid[3]]
+        held = [self._start, self._neighbors, self.x_build, self._x_build64]
+        held += [] if self.grid is None else [self.grid[2], self.grid[3], self.grid[10]]
         return int(sum(a.nbytes for a in held if a is not None))
 
 

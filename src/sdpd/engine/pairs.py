@@ -88,14 +88,14 @@ class PairEngine:
         if not (nl.needs_rebuild(state.box, state.x, state.image) if le
                 else nl.needs_rebuild(state.box, state.x)):
             return None
-        perm = nl.sort_permutation(state.box, state.x)
-        state.permute(perm)
-        out = [gather(a, perm) for a in carried]
         if le:
+            perm = nl.sort_permutation(state.box, state.x)
+            state.permute(perm)
             nl.build(state.box, state.x, state.image)
-        else:
-            nl.build(state.box, state.x)
-        return out
+        else:  # (the cells of the sort are the build's)
+            perm = nl.sort_and_build(state.box, state.x)
+            state.permute(perm)
+        return [gather(a, perm) for a in carried]
 
     def _box_vector(self, state):
         """L for the passes: the box edges, plus (delta, gamma-dot L_y) with Lees-Edwards."""

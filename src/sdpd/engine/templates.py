@@ -310,9 +310,9 @@ def specialise_lees_edwards(src: str) -> str:
 _LIST_LOOP = ("                for k in range(start[i], start[i + 1] - 1):\n"
               "                    j = nbr[k]\n")
 _WALK_LOOP = ("                if fast:  # the two compiled forms of the one walk (walk_candidates)\n"
-              "                    nhit = _walk_fast(x, i, grid, buf, 0, cap)\n"
+              "                    nhit = _walk_fast(x, xs0, xs1, xs2, i, grid, buf, 0, cap)\n"
               "                else:\n"
-              "                    nhit = _walk_general(x, i, grid, buf, 0, cap)\n"
+              "                    nhit = _walk_general(x, xs0, xs1, xs2, i, grid, buf, 0, cap)\n"
               "                for k in range(nhit):\n"
               "                    j = buf[k]\n")
 
@@ -321,7 +321,7 @@ def specialise_cell_walk(src: str) -> str:
     """Cell-walk variant of a pass: no stored neighbour list.
 
     Each particle's partners are found by walking its half stencil of cells
-    (:func:`sdpd.neighbors.walk_candidates`, the same walk that writes the list) into a
+    (:func:`sdpd.cell_walk.walk_candidates`, the same walk that writes the list) into a
     per-slab buffer of ``cap + 1`` slots, then the unchanged pair body runs over the buffer.
     The passes take ``grid, cap`` (``NeighborList.grid`` and ``walk_capacity()``) where the list
     passes take ``start, nbr``.  Partners come in the list's order, so a cell-walk pass gives
@@ -336,7 +336,8 @@ def specialise_cell_walk(src: str) -> str:
         assert piece in src, "template changed: update specialise_cell_walk"
     return (src.replace(sig_old, sig_new)
                .replace(slab, slab + "            buf = np.empty(cap + 1, np.int32)  # partners of one particle\n")
-               .replace(head, head + "    fast = grid[8]\n")
-               .replace(imp, imp + "from sdpd.neighbors import walk_candidates_fast as _walk_fast, "
+               .replace(head, head + "    fast = grid[8]\n    xs0 = grid[10][0]  # the coordinates by axis\n"
+                                  "    xs1 = grid[10][1]\n    xs2 = grid[10][2]\n")
+               .replace(imp, imp + "from sdpd.cell_walk import walk_candidates_fast as _walk_fast, "
                                    "walk_candidates_general as _walk_general\n", 1)
                .replace(_LIST_LOOP, _WALK_LOOP))
