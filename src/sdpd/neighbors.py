@@ -23,8 +23,9 @@ Design (measured in ``shared/perf-notes.md``):
 * Rebuild trigger: the list is complete while the two largest displacements since the build sum
   to less than the skin (no pair distance can have shrunk by more).
 * Without a list (``store_pairs=False``, the engine's cell-walk passes at skin 0): a build only
-  sorts and grids the particles; the passes call the same walk (:func:`walk_candidates`) per
-  particle, so they see the list's pairs in the list's order.
+  sorts and grids the particles; the passes call the same walk (:func:`sdpd.cell_walk.walk_candidates`)
+  per particle, so they see the list's pairs in the list's order.  The walk reads, besides the
+  positions, their copy by axis kept in the grid (its vector distance test, :mod:`sdpd.cell_walk`).
 
 Ghost particles (a later MPI decomposition) enter as extra rows with their own global ids; the
 pair noise is keyed by global ids, so pairs that straddle a domain draw identical numbers on
@@ -321,8 +322,8 @@ class NeighborList:
         nc = self.nc
         cells = _cell_coords(x, box.L, nc)
         perm, cell_start = _counting_sort_starts(_cell_keys(cells, nc), int(np.prod(nc)))
-        self._finish_build(box, None, _gather_rows(cells, perm), cell_start,
-                           positions_by_axis(x, perm))
+        cells = _gather_rows(cells, perm)  # (the unsorted cells are released here)
+        self._finish_build(box, None, cells, cell_start, positions_by_axis(x, perm))
         return perm
 
     def _release(self):
