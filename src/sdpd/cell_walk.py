@@ -11,8 +11,9 @@ contiguously (a compress store).  Per candidate the arithmetic is the scalar tes
 (x_i - x_j)^2 summed over the axes in order and compared with r^2, without fused multiply-adds,
 so the partners are exactly those of the scalar test.  On a CPU without vector compress stores
 LLVM expands the store into scalar code: slower, same result.  Measured on this project's
-2-core Xeon (AVX-512): the walk of DPD at rho = 3, r_c = 1 (33 candidates for 6.3 partners per
-particle) from 0.35 to 0.27 us per particle, one thread (benchmarks/README.md).
+2-core Xeon (AVX-512), one thread, the same process: the walk alone of DPD at rho = 3, r_c = 1
+(33 candidates for 6.3 partners per particle) ~0.31 us per particle with the scalar test,
+~0.20 with the vector test; the whole force pass ~8% faster (benchmarks/README.md).
 """
 from __future__ import annotations
 
