@@ -21,7 +21,7 @@ from .engine import PairEngine
 from .integrators import VelocityVerlet
 from .models.base import PairModel
 from .observables import density_stats, kinetic_temperature, pressure_tensor
-from .state import State
+from .state import State, all_finite
 from .timestep import check_timestep, timestep_limits
 
 __all__ = ["Simulation", "SimulationError"]
@@ -181,7 +181,7 @@ class Simulation:
             integ.second_half(self)
             if self.guards is not None:
                 self.guards.check(self)
-            if not (np.isfinite(self.f).all() and np.isfinite(st.v).all()):
+            if not all_finite(self.f, st.v):
                 self._check_finite()
             self._act(ops)
             if progress is not None:

@@ -16,7 +16,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["Box", "State", "gather"]
+__all__ = ["Box", "State", "gather", "all_finite"]
 
 
 @nb.njit(cache=True, parallel=True)
@@ -32,6 +32,24 @@ def _gather2(a, perm, out):
         p = perm[k]
         for c in range(m):
             out[k, c] = a[p, c]
+
+
+@nb.njit(cache=True, parallel=True)
+def _count_nonfinite(a, b):
+    bad = 0
+    for i in nb.prange(a.shape[0]):
+        for c in range(a.shape[1]):
+            bad += 0 if math.isfinite(a[i, c]) else 1
+    for i in nb.prange(b.shape[0]):
+        for c in range(b.shape[1]):
+            bad += 0 if math.isfinite(b[i, c]) else 1
+    return bad
+
+
+def all_finite(a, b) -> bool:
+    """True if every entry of the (N, k) float64 arrays ``a`` and ``b`` is finite (one parallel
+    pass, no temporaries: checked after every step)."""
+    return _count_nonfinite(a, b) == 0
 
 
 def gather(a, perm):
