@@ -324,8 +324,9 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
             for name, arr in _particle_arrays(sim.integrator, n).items():
                 gi[name] = arr
             gn = f.create_group("engine")
-            if nl.x_build64 is not None and nl.x_build64.shape[0] == n:
-                gn["x_build"] = nl.x_build64
+            x_build = nl.x_build64  # (without a stored list, a copy made on each read)
+            if x_build is not None and x_build.shape[0] == n:
+                gn["x_build"] = x_build
                 if sheared:
                     gn.attrs["le_shift_build"] = np.float64(nl._shift_build)
                     gn["le_img_y_build"] = nl._img_y_build
