@@ -244,5 +244,3 @@ def walk_candidates_fast(x, xs0, xs1, xs2, i, grid, out, base, last):
 def walk_candidates_general(x, xs0, xs1, xs2, i, grid, out, base, last):
     """:func:`walk_candidates` with ``fast = False`` (any grid)."""
     return walk_candidates(x, xs0, xs1, xs2, i, grid, False, out, base, last)
-
-
