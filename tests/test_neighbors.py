@@ -199,7 +199,7 @@ def test_engine_list_never_misses_a_pair_during_a_run(dim):
 
 
 def test_vector_distance_test_equals_scalar_test():
-    """sdpd.cell_walk.distance_hits (LANES candidates per vector test, compress store) writes
+    """sdpd.cell_walk.distance_hits (LANES candidates per vector test, left-packed store) writes
     exactly the candidates the scalar test keeps, in order, for every count of valid lanes,
     including pairs placed within one rounding of the radius."""
     import numba as nb

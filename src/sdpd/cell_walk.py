@@ -7,13 +7,15 @@ function here, :func:`walk_candidates`, so they see the same pairs in the same o
 The distance test of the common grid is vectorised by hand (:func:`distance_hits`): LANES
 consecutive candidates of a run of cells are tested at once on the positions stored by axis
 (``xs``, :func:`positions_by_axis`), and the indices of those within range are written
-contiguously (a compress store).  Per candidate the arithmetic is the scalar test's,
-(x_i - x_j)^2 summed over the axes in order and compared with r^2, without fused multiply-adds,
-so the partners are exactly those of the scalar test.  On a CPU without vector compress stores
-LLVM expands the store into scalar code: slower, same result.  Measured on this project's
-2-core Xeon (AVX-512), one thread, the same process: the walk alone of DPD at rho = 3, r_c = 1
-(33 candidates for 6.3 partners per particle) ~0.31 us per particle with the scalar test,
-~0.20 with the vector test; the whole force pass ~8% faster (benchmarks/README.md).
+contiguously (a left-pack: the 8-bit mask of hits selects a row of a constant table of lane
+offsets, which plus the first candidate's index is stored as one vector).  Per candidate the
+arithmetic is the scalar test's, (x_i - x_j)^2 summed over the axes in order and compared with
+r^2, without fused multiply-adds, so the partners are exactly those of the scalar test.
+Branch-free on any x86-64 vector unit (AVX2 included).  Measured (benchmarks/README.md, one
+thread, DPD at rho = 3, r_c = 1, 33 candidates for 6.3 partners per particle): on the 2-core
+Xeon (AVX-512) with LLVM's compress store the walk alone took ~0.20 us per particle against
+~0.31 with the scalar test; on a 2-core AMD EPYC (Zen 3, no AVX-512) LLVM expands the compress
+store into a branch per lane, and the table left-pack made the force pass ~25% faster than that.
 """
 from __future__ import annotations
 
@@ -31,6 +33,24 @@ __all__ = ["LANES", "distance_hits", "positions_by_axis", "walk_candidates", "wa
 LANES = 8
 
 
+#: row m: the lanes set in the LANES-bit mask m, in increasing order, then zeros
+_COMPRESS_ROWS = [[k for k in range(LANES) if m >> k & 1] + [0] * (LANES - bin(m).count("1"))
+                  for m in range(1 << LANES)]
+
+
+def _compress_table(module, vi):
+    """The module's constant [2^LANES x <LANES x i32>] table of _COMPRESS_ROWS (one per module)."""
+    name = "sdpd_cell_walk_compress_rows"
+    g = module.globals.get(name)
+    if g is None:
+        g = ir.GlobalVariable(module, ir.ArrayType(vi, len(_COMPRESS_ROWS)), name)
+        g.linkage = "internal"
+        g.global_constant = True
+        g.align = 32
+        g.initializer = ir.Constant(g.type.pointee, [ir.Constant(vi, r) for r in _COMPRESS_ROWS])
+    return g
+
+
 @intrinsic
 def distance_hits(typingctx, x0, x1, x2, j, n, xi0, xi1, xi2, r2max, out, pos):
     """``distance_hits(x0, x1, x2, j, n, xi0, xi1, xi2, r2max, out, pos) -> int``
@@ -40,7 +60,8 @@ def distance_hits(typingctx, x0, x1, x2, j, n, xi0, xi1, xi2, r2max, out, pos):
     order, to ``out[pos], out[pos+1], ...``; their number is returned.
 
     ``x0, x1, x2``: float64, contiguous, at least j + LANES long (the positions are padded:
-    :func:`positions_by_axis`); ``out`` (int32) must have LANES free slots from ``pos``.
+    :func:`positions_by_axis`); ``out`` (int32) must have LANES free slots from ``pos``: all
+    LANES are written, those past the returned count with arbitrary indices.
     Nothing is checked (a compiled inner loop).  The coordinates are separate arguments, not
     rows of one array: measured 25% faster (the compiler then keeps their pointers apart).
     """
@@ -67,12 +88,15 @@ def distance_hits(typingctx, x0, x1, x2, j, n, xi0, xi1, xi2, r2max, out, pos):
         iota = ir.Constant(vi, list(range(LANES)))
         hit = builder.and_(builder.fcmp_ordered("<", s, splat(r2m, vd)),
                            builder.icmp_signed("<", iota, splat(builder.trunc(n_, i32), vi)))
-        dst = builder.gep(context.make_array(signature.args[9])(context, builder, out_v).data, [pos_])
-        store = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(ir.VoidType(), [vi, i32.as_pointer(), hit.type]),
-            f"llvm.masked.compressstore.v{LANES}i32")
-        builder.call(store, [builder.add(splat(builder.trunc(j_, i32), vi), iota), dst, hit])
+        # left-pack the hits' indices: the offsets of the set lanes of each 8-bit mask are a
+        # row of a constant table (_COMPRESS_ROWS); row + j is stored as one vector of LANES
+        # int32 (the caller guarantees LANES free slots), only the first popcount of which count
         bits = builder.bitcast(hit, ir.IntType(LANES))
+        table = _compress_table(builder.module, vi)
+        row = builder.load(builder.gep(table, [ir.Constant(i32, 0), builder.zext(bits, i32)]), align=32)
+        dst = builder.gep(context.make_array(signature.args[9])(context, builder, out_v).data, [pos_])
+        builder.store(builder.add(row, splat(builder.trunc(j_, i32), vi)),
+                      builder.bitcast(dst, vi.as_pointer()), align=4)
         popc = cgutils.get_or_insert_function(
             builder.module, ir.FunctionType(bits.type, [bits.type]), f"llvm.ctpop.i{LANES}")
         return builder.zext(builder.call(popc, [bits]), ir.IntType(64))
