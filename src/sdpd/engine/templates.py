@@ -279,6 +279,7 @@ def specialise_dimension(src: str, dim: int) -> str:
              "                    d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)\n")
     assert z_sep in src, "template changed: update specialise_dimension"
     return (src.replace(z_sep, "                    d2 = 0.0  # 2D\n")
+               .replace("                        d2 = sep[k, 2]\n", "                        d2 = 0.0  # 2D\n")
                .replace("vi2 - v[j, 2]", "0.0"))
 
 
@@ -317,16 +318,59 @@ _WALK_LOOP = ("                if fast:  # the two compiled forms of the one wal
               "                    j = buf[k]\n")
 
 
+_SEPARATIONS = ("                    d0 = xi0 - x[j, 0]\n"
+                "                    d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)\n"
+                "                    d1 = xi1 - x[j, 1]\n"
+                "                    d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)\n"
+                "                    d2 = xi2 - x[j, 2]\n"
+                "                    d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)\n"
+                "                    r2 = d0 * d0 + d1 * d1 + d2 * d2\n")
+_PAIR_HEAD = ("                    if r2 < rc2 and r2 > 0.0:\n"
+              "                        r = np.sqrt(r2)\n"
+              "                        fk = f_norm * _kf(r * inv_h)\n")
+# the force pass's pair loop in two stages (the density pass keeps its one loop):
+# stage 1 writes each partner's separation, r^2, r and weight to a per-slab table, stage 2
+# runs the pair function over the table.  The arithmetic is the one-loop form's, so the same
+# result bit for bit; split, each stage's iterations are short independent chains that the
+# CPU overlaps, where one long chain per pair (load, separation, sqrt, weight, noise, pair
+# force, scatter) filled the reorder window with one or two pairs (measured: force pass ~7%
+# faster, DPD at rho = 3, r_c = 1, one thread; benchmarks/README.md).
+_WALK_STAGES = ("                for k in range(nhit):  # stage 1: separations and weights\n"
+                "                    j = buf[k]\n"
+                + _SEPARATIONS +
+                "                    r = np.sqrt(r2)\n"
+                "                    sep[k, 0] = d0\n"
+                "                    sep[k, 1] = d1\n"
+                "                    sep[k, 2] = d2\n"
+                "                    sep[k, 3] = r2\n"
+                "                    sep[k, 4] = r\n"
+                "                    sep[k, 5] = f_norm * _kf(r * inv_h)\n"
+                "                for k in range(nhit):  # stage 2: the pair forces\n"
+                "                    j = buf[k]\n"
+                "                    r2 = sep[k, 3]\n"
+                "                    if r2 < rc2 and r2 > 0.0:\n"
+                "                        d0 = sep[k, 0]\n"
+                "                        d1 = sep[k, 1]\n"
+                "                        d2 = sep[k, 2]\n"
+                "                        r = sep[k, 4]\n"
+                "                        fk = sep[k, 5]\n")
+_WALK_BUFFER = "            buf = np.empty(cap + 1, np.int32)  # partners of one particle\n"
+_STAGE_TABLE = "            sep = np.empty((cap + 1, 8))  # their d0, d1, d2, r^2, r, weight (rows of 64 B)\n"
+
+
 def specialise_cell_walk(src: str) -> str:
     """Cell-walk variant of a pass: no stored neighbour list.
 
     Each particle's partners are found by walking its half stencil of cells
     (:func:`sdpd.cell_walk.walk_candidates`, the same walk that writes the list) into a
-    per-slab buffer of ``cap + 1`` slots, then the unchanged pair body runs over the buffer.
+    per-slab buffer of ``cap + 1`` slots, then the pair body runs over the buffer; in the
+    force passes in two stages (``_WALK_STAGES``: separations and weights of all partners,
+    then the unchanged pair function over them).
     The passes take ``grid, cap`` (``NeighborList.grid`` and ``walk_capacity()``) where the list
-    passes take ``start, nbr``.  Partners come in the list's order, so a cell-walk pass gives
-    the list pass's result bit for bit.  Valid only at the positions of the last build (skin 0:
-    the engine rebuilds the cells before every evaluation).
+    passes take ``start, nbr``.  Partners come in the list's order and the arithmetic is the
+    list pass's, so a cell-walk pass gives the list pass's result bit for bit.  Valid only at
+    the positions of the last build (skin 0: the engine rebuilds the cells before every
+    evaluation).
     """
     sig_old, sig_new = "phase_ptr, start, nbr,", "phase_ptr, grid, cap,"
     slab = "            s = phase_slabs[p0 + q]\n"
@@ -334,10 +378,16 @@ def specialise_cell_walk(src: str) -> str:
     imp = "import numpy as np\n"
     for piece in (sig_old, slab, head, imp, _LIST_LOOP):
         assert piece in src, "template changed: update specialise_cell_walk"
-    return (src.replace(sig_old, sig_new)
-               .replace(slab, slab + "            buf = np.empty(cap + 1, np.int32)  # partners of one particle\n")
-               .replace(head, head + "    fast = grid[8]\n    xs0 = grid[10][0]  # the coordinates by axis\n"
-                                  "    xs1 = grid[10][1]\n    xs2 = grid[10][2]\n")
-               .replace(imp, imp + "from sdpd.cell_walk import walk_candidates_fast as _walk_fast, "
-                                   "walk_candidates_general as _walk_general\n", 1)
-               .replace(_LIST_LOOP, _WALK_LOOP))
+    one_loop = _WALK_LOOP + _SEPARATIONS + _PAIR_HEAD
+    src = (src.replace(sig_old, sig_new)
+              .replace(slab, slab + _WALK_BUFFER)
+              .replace(head, head + "    fast = grid[8]\n    xs0 = grid[10][0]  # the coordinates by axis\n"
+                                 "    xs1 = grid[10][1]\n    xs2 = grid[10][2]\n")
+              .replace(imp, imp + "from sdpd.cell_walk import walk_candidates_fast as _walk_fast, "
+                                  "walk_candidates_general as _walk_general\n", 1)
+              .replace(_LIST_LOOP, _WALK_LOOP))
+    if one_loop in src:  # a force pass
+        walk_head = _WALK_LOOP[: -len("                for k in range(nhit):\n                    j = buf[k]\n")]
+        src = (src.replace(one_loop, walk_head + _WALK_STAGES)
+                  .replace(_WALK_BUFFER, _WALK_BUFFER + _STAGE_TABLE))
+    return src
