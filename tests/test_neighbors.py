@@ -254,3 +254,16 @@ def test_sort_and_build_equals_sort_permute_build():
         assert np.array_equal(nl.start, ref.start) and np.array_equal(nl.neighbors, ref.neighbors)
     cells = sdpd.neighbors._cell_coords(xs, box.L, nl.nc)  # the cells of the sorted positions
     assert np.array_equal(nl.grid[3], cells)
+
+
+def test_counting_sort_is_the_stable_sort():
+    """neighbors._counting_sort_starts returns the stable order of the keys and each key's
+    first position (the cell starts of the sorted particles)."""
+    from sdpd.neighbors import _counting_sort_starts
+    rng = np.random.default_rng(11)
+    for n, nkeys in ((50_000, 3000), (20_000, 40_000), (9000, 1), (3, 7)):
+        keys = rng.integers(0, nkeys, n).astype(np.int64)
+        ref = np.argsort(keys, kind="stable")
+        perm, start = _counting_sort_starts(keys, nkeys)
+        assert np.array_equal(perm, ref)
+        assert np.array_equal(start, np.searchsorted(keys[ref], np.arange(nkeys + 1)))
