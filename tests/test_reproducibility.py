@@ -55,3 +55,33 @@ def test_thread_count_does_not_change_trajectory(dim, noise, dist):
     assert np.array_equal(v1, v2)
     assert np.array_equal(i1, i2)
     assert np.array_equal(s1.state.id, s2.state.id)  # same spatial sort
+
+
+def test_slab_queue_hands_out_each_slab_once():
+    """sdpd.engine.slab_queue.next_slab (the dynamic hand-out of a phase's slabs to the threads,
+    templates.dynamic_slabs): with workers taking slabs until none is left, every slab is taken
+    exactly once, by whichever thread, and the counter ends past the slab count by one per worker."""
+    from sdpd.engine.slab_queue import next_slab
+
+    @numba.njit(parallel=True)
+    def take(ns, reps):
+        queue = np.zeros(2, np.int64)
+        taken = np.zeros(ns, np.int64)
+        for _w in numba.prange(ns):
+            while True:
+                q = next_slab(queue, 1)
+                if q >= ns:
+                    break
+                for r in range(reps):  # some work, so that the workers overlap
+                    taken[q] += 1
+        return taken, queue
+
+    old = numba.get_num_threads()
+    try:
+        for t in sorted({1, old}):
+            numba.set_num_threads(t)
+            taken, queue = take(64, 10_000)
+            assert np.all(taken == 10_000)
+            assert queue[0] == 0 and queue[1] == 64 + 64  # each of the 64 iterations stopped once
+    finally:
+        numba.set_num_threads(old)

@@ -137,9 +137,10 @@ def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lee
             return templates.specialise_dimension(templates.specialise_cell_walk(src), d)
     else:
         spec = templates.specialise_dimension
-    dens = load_generated(spec(templates.DENSITY_TEMPLATE.format(KW_MOD=kw_mod, KW=kw), dim), (kernel_w,))
-    force = load_generated(spec(templates.render_force_module(
-        {"KF_MOD": kf_mod, "KF": kf, "PAIR_MOD": pm, "PAIR": pn}, n_scalar, split), dim), (kernel_f, pair))
+    dyn = templates.dynamic_slabs  # last: the slabs of a phase handed out as threads come free
+    dens = load_generated(dyn(spec(templates.DENSITY_TEMPLATE.format(KW_MOD=kw_mod, KW=kw), dim)), (kernel_w,))
+    force = load_generated(dyn(spec(templates.render_force_module(
+        {"KF_MOD": kf_mod, "KF": kf, "PAIR_MOD": pm, "PAIR": pn}, n_scalar, split), dim)), (kernel_f, pair))
     if slab_virial:
         return dens.density_pass, force.force_pass, force.force_pass_virial, force.force_pass_slab_virial
     return dens.density_pass, force.force_pass, force.force_pass_virial

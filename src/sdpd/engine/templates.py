@@ -391,3 +391,42 @@ def specialise_cell_walk(src: str) -> str:
         src = (src.replace(one_loop, walk_head + _WALK_STAGES)
                   .replace(_WALK_BUFFER, _WALK_BUFFER + _STAGE_TABLE))
     return src
+
+
+_PHASE_LOOP = ("        for q in nb.prange(ns):\n"
+               "            s = phase_slabs[p0 + q]\n")
+_PHASES = "    for ph in range(phase_ptr.shape[0] - 1):\n"
+
+
+def dynamic_slabs(src: str) -> str:
+    """Hand the slabs of each colour phase out dynamically (:mod:`sdpd.engine.slab_queue`).
+
+    Every pass's ``for q in nb.prange(ns): s = phase_slabs[p0 + q]; <slab body>`` becomes
+    ``for _w in nb.prange(ns): while True: q = next_slab(queue, ph); if q >= ns: break; ...``
+    with the slab body indented one level: an iteration keeps taking the phase's next slab,
+    so the thread that is ahead takes more.  Applied last (the other substitutions match the
+    body at its template indentation); the result does not depend on who takes which slab.
+    """
+    assert _PHASE_LOOP in src and _PHASES in src, "template changed: update dynamic_slabs"
+    out, lines, k = [], src.split("\n"), 0
+    while k < len(lines):
+        line = lines[k]
+        if line == "        for q in nb.prange(ns):":
+            out += ["        for _w in nb.prange(ns):  # a worker: takes slabs until none is left",
+                    "            while True:",
+                    "                q = _next_slab(queue, ph)",
+                    "                if q >= ns:",
+                    "                    break"]
+            k += 1
+            # the slab body: every following line indented deeper than the prange (or blank)
+            while k < len(lines) and (lines[k].strip() == "" or lines[k].startswith("            ")):
+                out.append(("    " + lines[k]) if lines[k].strip() else lines[k])
+                k += 1
+            continue
+        if line == _PHASES.rstrip("\n"):
+            out.append("    queue = np.zeros(phase_ptr.shape[0], np.int64)  # slabs taken, per phase")
+        out.append(line)
+        k += 1
+    src = "\n".join(out)
+    imp = "import numpy as np\n"
+    return src.replace(imp, imp + "from sdpd.engine.slab_queue import next_slab as _next_slab\n", 1)
