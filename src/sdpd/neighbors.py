@@ -10,8 +10,10 @@ Design (measured in ``shared/perf-notes.md``):
 * Determinism with threads: the box is cut into ``n_slab`` x-slabs no thinner than ``r_list``.
   A pair is stored with the particle whose slab is the same as, or just before, its partner's.
   Slab ``s`` therefore only writes to particles of slabs ``s`` and ``s+1``, so all even slabs can
-  run concurrently, then all odd slabs: no atomics, and a fixed summation order whatever the
-  number of threads.  ``n_slab`` is made even (or 1) so that the colouring closes periodically.
+  run concurrently, then all odd slabs: no atomic sums, and a fixed summation order whatever the
+  number of threads (the passes hand a phase's slabs to the threads as they come free,
+  :mod:`sdpd.engine.slab_queue`).  ``n_slab`` is made even (or 1) so that the colouring closes
+  periodically.
 * Storage is CSR: ``start`` (N+1, int64) and ``neighbors`` (int32).  The first build counts, then
   fills.  Later builds are one pass over the candidates of each chunk of particles into
   per-particle scratch regions sized from the previous build's longest list, copied to the list;

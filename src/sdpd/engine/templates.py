@@ -31,6 +31,11 @@ The force module holds the body three times (:func:`render_force_module`): ``for
 virial shared among slabs along an axis for stress profiles, Irving-Kirkwood segment
 convention; :mod:`sdpd.engine.slab_virial`).  The third differs from the second only by the
 deposit call at the ``#SLAB_VIRIAL`` marker, so its forces are the same bit for bit.
+
+Substitutions applied by ``codegen`` after the plug-ins: :func:`specialise_cell_walk` (the
+partners from the cell grid instead of a list; the force pair loop in two stages),
+:func:`specialise_lees_edwards`, :func:`specialise_dimension` (2D), and last
+:func:`dynamic_slabs` (a colour phase's slabs handed to the threads as they come free).
 """
 
 DENSITY_TEMPLATE = '''\
