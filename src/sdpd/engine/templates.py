@@ -413,10 +413,11 @@ def dynamic_slabs(src: str) -> str:
     body at its template indentation); the result does not depend on who takes which slab.
     """
     assert _PHASE_LOOP in src and _PHASES in src, "template changed: update dynamic_slabs"
+    prange_line, phases_line = _PHASE_LOOP.split("\n")[0], _PHASES.rstrip("\n")
     out, lines, k = [], src.split("\n"), 0
     while k < len(lines):
         line = lines[k]
-        if line == "        for q in nb.prange(ns):":
+        if line == prange_line:
             out += ["        for _w in nb.prange(ns):  # a worker: takes slabs until none is left",
                     "            while True:",
                     "                q = _next_slab(queue, ph)",
@@ -428,7 +429,7 @@ def dynamic_slabs(src: str) -> str:
                 out.append(("    " + lines[k]) if lines[k].strip() else lines[k])
                 k += 1
             continue
-        if line == _PHASES.rstrip("\n"):
+        if line == phases_line:
             out.append("    queue = np.zeros(phase_ptr.shape[0], np.int64)  # slabs taken, per phase")
         out.append(line)
         k += 1
