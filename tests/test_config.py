@@ -29,20 +29,26 @@ def test_builtin_cases_validate_and_round_trip(name):
 def test_defaults_are_filled_in():
     case = loads_case("", "empty")
     assert case["system"]["dimension"] == 3 and case["system"]["lattice"] == "sc"
-    assert case["kernel"] == {"name": "lucy", "rc": None, "rc_over_spacing": 3.0}
+    assert case["kernel"] == {"name": "wendland_c4", "rc": None, "rc_over_spacing": 2.5}
     assert case["eos"] == {"type": "tait", "c0": 10.0, "gamma": 7.0, "background_pressure": 0.0}
     assert case["integrator"]["dt_policy"] == "refuse"
     case2 = loads_case('[system]\ndimension = 2\n', "2d")
     assert case2["system"]["lattice"] == "square"
 
 
-def test_default_case_is_the_lammps_liquid():
-    # parameters of shared/peers/lammps/sdpd3d.in (issue 2 benchmark case)
+def test_default_case_and_the_lammps_parameter_case():
+    # the default: a kernel and support that do not pair (docs/io.md, "Pairing"); the LAMMPS
+    # case: the parameters of the sdpd/taitwater/isothermal example (Lucy, rc = 3 Delta)
     c = loads_case(CASES[DEFAULT_CASE], DEFAULT_CASE)
-    assert c["system"]["dimension"] == 3 and c["kernel"]["name"] == "lucy"
-    assert c["kernel"]["rc_over_spacing"] == 3.0
-    assert (c["eos"]["type"], c["eos"]["c0"], c["eos"]["gamma"]) == ("tait", 10.0, 7.0)
-    assert (c["model"]["eta"], c["model"]["kT"], c["integrator"]["dt"]) == (1.0, 0.01, 0.01)
+    assert c["system"]["dimension"] == 3 and c["kernel"]["name"] == "wendland_c4"
+    assert c["kernel"]["rc_over_spacing"] == 2.5
+    lam = loads_case(CASES["liquid3d_lammps"])
+    assert (lam["kernel"]["name"], lam["kernel"]["rc_over_spacing"]) == ("lucy", 3.0)
+    assert {k: v for k, v in lam.items() if k not in ("kernel", "title", "output")} == \
+        {k: v for k, v in c.items() if k not in ("kernel", "title", "output")}
+    for c in (c, lam):
+        assert (c["eos"]["type"], c["eos"]["c0"], c["eos"]["gamma"]) == ("tait", 10.0, 7.0)
+        assert (c["model"]["eta"], c["model"]["kT"], c["integrator"]["dt"]) == (1.0, 0.01, 0.01)
 
 
 def test_unknown_keys_name_the_path_and_the_allowed_keys():

@@ -35,3 +35,5 @@ __all__ = [
 
 from .io import GSDWriter, ThermoLogger, read_state, write_state  # noqa: E402
 __all__ += ["GSDWriter", "ThermoLogger", "read_state", "write_state"]
+from .guards import GuardError, Guards, PairingWarning  # noqa: E402
+__all__ += ["Guards", "GuardError", "PairingWarning"]

@@ -1,11 +1,14 @@
 """Built-in case files (TOML text), listed by ``sdpd cases`` and run by ``sdpd run NAME``.
 
-``thermal_step3d`` is the non-isothermal case of issue 3 (docs/thermal.md).  ``liquid3d`` is the
-default of ``sdpd run``: the LAMMPS-comparable 3D SDPD liquid of
-``shared/peers/lammps/sdpd3d.in`` (Lucy kernel rc = 3 Delta, Tait gamma = 7 with c0 = 10,
-eta = 1, kT = 0.01, rho0 = 1, Delta = 1, dt = 0.01).  Its scales: sound speed c0 = 10 against a
-thermal speed sqrt(kT/m) = 0.1 (Mach 0.01, a nearly incompressible liquid); kinematic
-viscosity nu = eta/rho0 = 1; dt is 0.13 of the acoustic limit 0.25 Delta/c0 (spec Sec. 11.1).
+``liquid3d`` is the default of ``sdpd run``: a 3D SDPD liquid (Wendland C4 kernel, rc =
+2.5 Delta, Tait gamma = 7 with c0 = 10, eta = 1, kT = 0.01, rho0 = 1, Delta = 1, dt = 0.01).
+Its scales: sound speed c0 = 10 against a thermal speed sqrt(kT/m) = 0.1 (Mach 0.01, a nearly
+incompressible liquid); kinematic viscosity nu = eta/rho0 = 1; dt is 0.4 of the acoustic limit
+0.25 Delta/c0.  ``liquid3d_lammps`` is the same liquid with the parameters of the example deck
+of LAMMPS's ``pair_style sdpd/taitwater/isothermal`` (Lucy kernel, rc = 3 Delta): with that
+kernel the liquid pairs (docs/io.md, "Pairing"), which the run reports as a warning.
+``thermal_step3d`` is non-isothermal SDPD (docs/thermal.md); the flow and curved-wall cases are
+described in docs/walls-and-flows.md.
 """
 from __future__ import annotations
 
@@ -14,7 +17,7 @@ __all__ = ["CASES", "DEFAULT_CASE", "FLOW_CASES", "CURVED_WALL_CASES", "case_tex
 DEFAULT_CASE = "liquid3d"
 
 _LIQUID3D = """\
-title = "3D SDPD liquid: Lucy rc = 3 Delta, Tait c0 = 10, eta = 1, kT = 0.01 (LAMMPS sdpd3d.in parameters)"
+title = "3D SDPD liquid: Wendland C4 rc = 2.5 Delta, Tait c0 = 10, eta = 1, kT = 0.01"
 seed = 1
 threads = 0                  # 0 = every core numba sees
 
@@ -30,8 +33,8 @@ c0 = 10.0                    # [length/time]
 gamma = 7.0
 
 [kernel]
-name = "lucy"
-rc_over_spacing = 3.0        # rc = 3 Delta, ~113 neighbours
+name = "wendland_c4"         # positive definite in 3D: no pairing at this support (docs/io.md, "Pairing")
+rc_over_spacing = 2.5        # rc = 2.5 Delta, ~65 neighbours
 
 [model]
 eta = 1.0                    # shear viscosity [mass/(length time)]; nu = eta/rho0 = 1
@@ -48,8 +51,22 @@ thermo_period = 20
 trajectory_period = 200
 """
 
+# The parameters of LAMMPS's sdpd/taitwater/isothermal example: the Lucy kernel at rc = 3 Delta
+# pairs (about 6% of the particles closer than 0.3 Delta by step 2000; LAMMPS itself, run with
+# the same parameters, ends with 6.5%), so the run prints the pairing warning.  For comparisons
+# with LAMMPS; not a liquid to measure anything in.
+_LIQUID3D_LAMMPS = _LIQUID3D.replace(
+    'title = "3D SDPD liquid: Wendland C4 rc = 2.5 Delta, Tait c0 = 10, eta = 1, kT = 0.01"',
+    'title = "3D SDPD liquid with the parameters of LAMMPS\'s sdpd/taitwater/isothermal example: Lucy '
+    'rc = 3 Delta (pairs: the run warns)"').replace(
+    'name = "wendland_c4"         # positive definite in 3D: no pairing at this support (docs/io.md, "Pairing")\n'
+    'rc_over_spacing = 2.5        # rc = 2.5 Delta, ~65 neighbours',
+    'name = "lucy"                # not positive definite in 3D: the liquid pairs (docs/io.md, "Pairing")\n'
+    'rc_over_spacing = 3.0        # rc = 3 Delta, ~113 neighbours').replace(
+    'dir = "sdpd-output"', 'dir = "sdpd-output-lammps"')
+
 _LIQUID2D = """\
-title = "2D SDPD liquid: Lucy rc = 3 Delta, Tait c0 = 10, eta = 1, kT = 0.01 on a hexagonal start"
+title = "2D SDPD liquid: Wendland C4 rc = 2.5 Delta, Tait c0 = 10, eta = 1, kT = 0.01 on a hexagonal start"
 seed = 1
 
 [system]
@@ -64,8 +81,8 @@ c0 = 10.0
 gamma = 7.0
 
 [kernel]
-name = "lucy"
-rc_over_spacing = 3.0        # ~28 neighbours in 2D
+name = "wendland_c4"         # the Lucy kernel at rc = 3 Delta pairs here too (docs/io.md, "Pairing")
+rc_over_spacing = 2.5        # ~20 neighbours in 2D
 
 [model]
 eta = 1.0                    # 2D shear viscosity [mass/time]; a = 2 eta, b = 0 (spec Sec. 5.1)
@@ -90,8 +107,8 @@ lattice = "sc"
 n = 10
 
 [kernel]
-name = "lucy"
-rc_over_spacing = 3.0
+name = "wendland_c4"
+rc_over_spacing = 2.5
 
 [model]
 eta = 1.0
@@ -287,7 +304,7 @@ thermo_period = 10           # thermo.csv column Pyx: the x-momentum flux; its m
 trajectory_period = 500
 """
 
-CASES = {"liquid3d": _LIQUID3D, "liquid2d": _LIQUID2D, "smoke": _SMOKE, "thermal_step3d": _THERMAL_STEP3D}
+CASES = {"liquid3d": _LIQUID3D, "liquid3d_lammps": _LIQUID3D_LAMMPS, "liquid2d": _LIQUID2D, "smoke": _SMOKE, "thermal_step3d": _THERMAL_STEP3D}
 CASES.update({"poiseuille2d": _POISEUILLE2D, "couette2d": _COUETTE2D,
               "reverse_poiseuille2d": _REVERSE_POISEUILLE2D, "shear2d": _SHEAR2D})
 FLOW_CASES = ("poiseuille2d", "couette2d", "reverse_poiseuille2d", "shear2d")

@@ -1,32 +1,48 @@
-"""Run guards: stop a run within one step of the first sign of instability, with a sentence.
+"""Run guards: stop a run within a step of a numerical blow-up, and report pairing as what it is.
 
     sim.guards = Guards(last_frame="out/last_frame.gsd")
     sim.run(10_000)       # raises GuardError naming the step, particles, quantity, likely cause
 
-:class:`Guards` is checked by :meth:`sdpd.Simulation.run` after every step (after the second
-half kick, before the writers act), so a bad step is never written to a trajectory.  Checks, in
-order (each can be switched off):
+:meth:`sdpd.Simulation.run` calls :meth:`Guards.check` after every step (after the second half
+kick, before the writers act), so a rejected step never enters a trajectory or a checkpoint.
+With Delta the mean particle spacing and dt the time step, the checks are, in order (each can
+be switched off; docs/io.md lists them with their defaults and causes):
 
-1. **non-finite values**: positions, velocities, forces (and every per-particle extra) must be
-   finite.
-2. **overlap**: no listed pair closer than ``min_distance`` [length] (default 0.02 Delta, Delta
-   = mean spacing); checked every ``overlap_period`` steps from the neighbour list (only pairs
-   within rc + skin can be that close, so the list holds every candidate).
-3. **density range**: the SPH mass density rho_i = m_i d_i must stay inside the EOS's valid
-   range, ``eos.valid_range`` if the EOS declares one, else ``density_range`` x rho0
-   (default [0.2, 5] rho0: the weakly compressible regime the Tait/linear laws describe,
-   spec Sec. 4.1, is left long before).
-4. **time step**: dt against the spec Sec. 11.1 limits at the current state (acoustic with
-   the current |v|_max, force with the current |a|_max), following ``sim.dt_policy``
-   ("refuse": stop, "warn": warn once, "ignore": skip).
+Every step, from one compiled parallel pass over the particles (:func:`scan_particles`):
 
-The message has the fixed form (``GuardError``; documented in docs/io.md)::
+1. **non-finite values** in positions, velocities, forces, densities (and every float extra);
+2. **speed**: max_i |v_i| dt > ``max_displacement`` Delta (default 1): a particle crossed a
+   whole spacing in one step;
+3. **acceleration**: max_i |a_i| dt^2 > ``max_kick`` Delta (default 1): one step's force alone
+   moves a particle by a spacing (16 x past the force limit of the time-step check);
+4. **density range**: rho_i = m_i d_i outside ``eos.valid_range`` if the EOS declares one, else
+   ``density_range`` x rho0 (default [0.2, 5]);
+5. **time step**: dt against the stability limits at the current state (sdpd.timestep), as
+   ``sim.dt_policy`` says ("refuse": stop, "warn": warn once, "ignore": skip).
+
+Every ``pair_period`` steps (default 100) and before every checkpoint, from the neighbour list
+(:func:`nearest_partners2`; in cell-walk mode the list is built for the check and dropped):
+
+6. **stop distance**: a pair closer than ``stop_distance`` Delta (default 1e-6).  Only there
+   is the arithmetic in danger: the pair direction e_ij = r_ij/r_ij is computed from
+   coordinates that agree to within (rounding of a coordinate) / r_ij ~ 1e-16 L / r_ij, and at
+   r_ij = 0 it is 0/0;
+7. **pairing** (models with an SPH kernel): the fraction of particles whose nearest neighbour is
+   closer than ``pair_distance`` Delta (default 0.3).  Above ``paired_fraction`` (default 1%)
+   a :class:`PairingWarning` is issued once, naming the kernel, rc/Delta and the remedy; the
+   run goes on.  Kernels that are not positive definite (Lucy, the B-splines in 2D and 3D) let
+   a kernel-summed-density liquid collapse into close pairs (Dehnen & Aly 2012, MNRAS 425,
+   1068); that is the model's behaviour, not a numerical blow-up.
+
+The error message has the fixed form (``GuardError``)::
 
     step <S>: <quantity> <what> for particle ids [<ids>]; likely cause: <cause>
 
-with ``GuardError.step``, ``.quantity``, ``.ids``, ``.cause`` as attributes.  When
-``last_frame`` is given, the offending state is written there (one double-precision GSD frame)
-before the error is raised.
+The cause says what the checks can tell apart: whether dt exceeded a stability limit at the
+last good step (then: reduce dt), or was within every limit (then the forces changed within one
+step: an interaction, an external force or the EOS, not the time step alone), or two particles
+reached one position.  With ``last_frame`` the offending state is written there (one
+double-precision GSD frame) before the error is raised.
 """
 from __future__ import annotations
 
@@ -36,10 +52,14 @@ import warnings
 import numba as nb
 import numpy as np
 
+from .kernels import KERNELS
 from .simulation import SimulationError
 from .timestep import TimeStepWarning, timestep_limits
 
-__all__ = ["Guards", "GuardError", "min_pair_distance2"]
+__all__ = ["Guards", "GuardError", "PairingWarning", "scan_particles", "nearest_partners2"]
+
+_CHUNKS = 64  # work units of the per-step scan (reduced serially afterwards)
+_SPH_KERNELS = tuple(KERNELS.values())  # not the DPD family's pair weights: soft forces overlap
 
 
 class GuardError(SimulationError):
@@ -52,84 +72,193 @@ class GuardError(SimulationError):
                          f"likely cause: {cause}")
 
 
-@nb.njit(cache=True, parallel=True, fastmath=True)
-def min_pair_distance2(x, L, start, nbr):
-    """Per particle i, the smallest squared minimum-image distance to a partner listed with i
-    (inf if none) and that partner's index (-1 if none); one pass over the half list."""
+class PairingWarning(UserWarning):
+    """A model with an SPH kernel formed close particle pairs (see :class:`Guards`)."""
+
+
+@nb.njit(cache=True, parallel=True)
+def _scan(x, v, f, f2, inv_m, rho, n_chunks):
     n = x.shape[0]
-    out = np.empty(n)
-    partner = np.empty(n, np.int64)
+    out = np.empty((n_chunks, 9))
+    size = (n + n_chunks - 1) // n_chunks
+    has_f2 = f2.shape[0] == n
+    has_rho = rho.shape[0] == n
+    for c in nb.prange(n_chunks):
+        bad = 0
+        v2m, iv, a2m, ia = -1.0, -1, -1.0, -1
+        rlo, ilo, rhi, ihi = np.inf, -1, -np.inf, -1
+        for i in range(c * size, min(n, (c + 1) * size)):
+            for k in range(3):
+                if not (math.isfinite(x[i, k]) and math.isfinite(v[i, k]) and math.isfinite(f[i, k])):
+                    bad += 1
+            s = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+            if s > v2m:
+                v2m, iv = s, i
+            f0, f1, fz = f[i, 0], f[i, 1], f[i, 2]
+            if has_f2:
+                f0 += f2[i, 0]
+                f1 += f2[i, 1]
+                fz += f2[i, 2]
+            a = (f0 * f0 + f1 * f1 + fz * fz) * inv_m[i] * inv_m[i]
+            if a > a2m:
+                a2m, ia = a, i
+            if has_rho:
+                r = rho[i]
+                if not math.isfinite(r):
+                    bad += 1
+                if r < rlo:
+                    rlo, ilo = r, i
+                if r > rhi:
+                    rhi, ihi = r, i
+        out[c, 0], out[c, 1], out[c, 2], out[c, 3], out[c, 4] = bad, v2m, iv, a2m, ia
+        out[c, 5], out[c, 6], out[c, 7], out[c, 8] = rlo, ilo, rhi, ihi
+    return out
+
+
+def scan_particles(x, v, f, inv_m, f2=None, rho=None) -> dict:
+    """One parallel pass over the particles: ``bad`` (number of non-finite entries of x, v, f and
+    rho), ``v2max`` = max |v_i|^2 [length^2/time^2], ``a2max`` = max |f_i (+ f2_i)|^2 inv_m_i^2
+    [length^2/time^4] (inv_m = 0 for particles that are not integrated), ``rho_min``,
+    ``rho_max`` [mass/length^D] (inf/-inf without ``rho``), and the index of each extreme."""
+    empty2 = np.empty((0, 3))
+    out = _scan(x, v, f, empty2 if f2 is None else f2, inv_m, np.empty(0) if rho is None else rho,
+                _CHUNKS)
+    res = {"bad": int(out[:, 0].sum())}
+    for name, col, pick in (("v2max", 1, np.argmax), ("a2max", 3, np.argmax),
+                            ("rho_min", 5, np.argmin), ("rho_max", 7, np.argmax)):
+        k = int(pick(out[:, col]))
+        res[name], res["i_" + name] = float(out[k, col]), int(out[k, col + 1])
+    return res
+
+
+@nb.njit(cache=True)
+def nearest_partners2(x, L, shift, start, nbr):
+    """Squared distance from each particle to its nearest listed partner (inf if none), and that
+    partner's index (-1), over the half list ``start``/``nbr`` (both ends of every pair).
+
+    Minimum images along each axis; ``shift`` is the Lees-Edwards offset of the image above the
+    box (0 for an ordinary periodic box), applied to x when a pair crosses the y boundary."""
+    n = x.shape[0]
+    out = np.full(n, np.inf)
+    partner = np.full(n, -1, np.int64)
     L0, L1, L2 = L[0], L[1], L[2]
     h0, h1, h2 = 0.5 * L0, 0.5 * L1, 0.5 * L2
-    for i in nb.prange(n):
-        m = np.inf
-        best = -1
+    for i in range(n):
         xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
         for k in range(start[i], start[i + 1] - 1):
             j = nbr[k]
-            d0 = xi0 - x[j, 0]
-            d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)
             d1 = xi1 - x[j, 1]
-            d1 -= (L1 if d1 > h1 else 0.0) - (L1 if d1 < -h1 else 0.0)
+            sy = (1.0 if d1 > h1 else 0.0) - (1.0 if d1 < -h1 else 0.0)
+            d1 -= sy * L1
+            d0 = xi0 - x[j, 0] - sy * shift
+            d0 -= (L0 if d0 > h0 else 0.0) - (L0 if d0 < -h0 else 0.0)
             d2 = xi2 - x[j, 2]
             d2 -= (L2 if d2 > h2 else 0.0) - (L2 if d2 < -h2 else 0.0)
             s = d0 * d0 + d1 * d1 + d2 * d2
-            if s < m:
-                m = s
-                best = j
-        out[i] = m
-        partner[i] = best
+            if s < out[i]:
+                out[i], partner[i] = s, j
+            if s < out[j]:
+                out[j], partner[j] = s, i
     return out, partner
 
 
+def _fraction(value, name, lo_open=False):
+    v = float(value)
+    if not (math.isfinite(v) and (v > 0 if lo_open else v >= 0)):
+        raise ValueError(f"Guards: {name} must be {'>' if lo_open else '>='} 0, got {value!r}")
+    return v
+
+
 class Guards:
-    """Parameters
+    """Parameters (lengths in units of the mean spacing Delta; 0 or None switches a check off)
     ----------
-    min_distance : float or None
-        Overlap threshold [length]; default 0.02 x the mean spacing; 0 switches the check off.
-        (SPH kernels whose force vanishes as r -> 0, e.g. Lucy, let warm liquids form close pairs:
-        the Lucy liquid of the built-in cases reaches 0.04-0.05 Delta at kT = 0.01-0.02, c0 = 10,
-        in isothermal and thermal SDPD alike, without any instability.)
-    overlap_period : int
-        Check the overlap every this many steps (the check is one pass over the neighbour list).
+    max_displacement : float
+        Largest |v| dt per step [Delta], default 1.
+    max_kick : float
+        Largest |a| dt^2 per step [Delta], default 1.
     density_range : (float, float) or None
-        Allowed rho/rho0 when the EOS declares no ``valid_range``; None switches the check off.
+        Allowed rho/rho0 when the EOS declares no ``valid_range``; default (0.2, 5).
     timestep : bool
-        Check dt against the spec Sec. 11.1 limits every step (policy: ``sim.dt_policy``).
+        Check dt against the stability limits every step (policy: ``sim.dt_policy``).
+    stop_distance : float
+        Stop when a pair is closer than this [Delta], default 1e-6.
+    pair_distance : float
+        A particle with a partner closer than this [Delta] is paired, default 0.3.
+    paired_fraction : float
+        Warn (PairingWarning, once) when more than this fraction of the particles is paired,
+        default 0.01; 0 never warns.  Only for models with an SPH kernel.
+    pair_period : int
+        Steps between the pair-distance checks (stop distance, pairing), default 100.
     last_frame : str or path, optional
         Write the offending state to this GSD file when a guard trips.
+    report : callable, optional
+        ``report(text)`` receives the pairing warning; default ``warnings.warn`` with
+        :class:`PairingWarning`.
     """
 
-    def __init__(self, min_distance=None, overlap_period: int = 1, density_range=(0.2, 5.0),
-                 timestep: bool = True, last_frame=None):
-        if min_distance is not None and not (math.isfinite(min_distance) and min_distance >= 0):
-            raise ValueError(f"Guards: min_distance must be >= 0, got {min_distance!r}")
-        if isinstance(overlap_period, bool) or not isinstance(overlap_period, int) or overlap_period < 1:
-            raise ValueError(f"Guards: overlap_period must be an integer >= 1, got {overlap_period!r}")
+    def __init__(self, max_displacement=1.0, max_kick=1.0, density_range=(0.2, 5.0),
+                 timestep: bool = True, stop_distance=1e-6, pair_distance=0.3,
+                 paired_fraction=0.01, pair_period: int = 100, last_frame=None, report=None):
+        self.max_displacement = _fraction(max_displacement or 0.0, "max_displacement")
+        self.max_kick = _fraction(max_kick or 0.0, "max_kick")
+        self.stop_distance = _fraction(stop_distance or 0.0, "stop_distance")
+        self.pair_distance = _fraction(pair_distance, "pair_distance", lo_open=True)
+        self.paired_fraction = _fraction(paired_fraction or 0.0, "paired_fraction")
+        if self.paired_fraction > 1:
+            raise ValueError(f"Guards: paired_fraction must be <= 1, got {paired_fraction!r}")
+        if isinstance(pair_period, bool) or not isinstance(pair_period, (int, np.integer)) or pair_period < 1:
+            raise ValueError(f"Guards: pair_period must be an integer >= 1, got {pair_period!r}")
         if density_range is not None:
             lo, hi = (float(v) for v in density_range)
             if not (0 <= lo < hi):
                 raise ValueError(f"Guards: density_range must be (lo, hi) with 0 <= lo < hi, got "
                                  f"{density_range!r}")
             density_range = (lo, hi)
-        self.min_distance, self.overlap_period = min_distance, overlap_period
-        self.density_range, self.timestep, self.last_frame = density_range, bool(timestep), last_frame
+        self.density_range, self.timestep, self.pair_period = density_range, bool(timestep), int(pair_period)
+        self.last_frame, self.report = last_frame, report
         self.last_limits = None  # dt limits at the last good step
-        self._warned = False
+        self._limits_now = None  # and at the step being checked
+        self.pairing = None      # (step, paired fraction, smallest pair distance) of the last check
+        self.pairing_warning = None  # the warning's text once issued
+        self._warned_dt = False
 
     # ------------------------------------------------------------------ helpers
-    def _cause(self, sim):
-        dt = sim.integrator.dt
-        lim = self.last_limits
+    def _tightest(self, sim):
+        """(name, limit, dt/limit, where) of the tightest dt limit: the last good step's, or this
+        step's on the first check."""
+        lim, where = self.last_limits, "at the last good step"
         if lim is None:
-            return f"dt = {dt:g} too large, or the sound speed c too small for the flow"
-        which = min(("acoustic", "viscous", "force"), key=lambda k: lim[k])
-        ratio = dt / lim[which] if lim[which] > 0 else math.inf
+            lim, where = self._limits_now, "at this step"
+        names = [k for k in ("acoustic", "viscous", "force", "thermal") if k in lim]
+        which = min(names, key=lambda k: lim[k])
+        ratio = sim.integrator.dt / lim[which] if lim[which] > 0 else math.inf
+        return which, lim[which], ratio, where
+
+    def _cause(self, sim):
+        """What the checks can tell: dt against the stability limits."""
+        dt = sim.integrator.dt
+        if self.last_limits is None and self._limits_now is None:
+            return f"dt = {dt:g} too large for the initial state, or a force that is not finite"
+        which, limit, ratio, where = self._tightest(sim)
         if ratio > 1:
-            return (f"dt = {dt:g} is {ratio:.3g} x the {which} limit {lim[which]:.3g} (spec Sec. "
-                    f"11.1): reduce dt" + (", or raise c" if which == "acoustic" else ""))
-        return (f"dt = {dt:g} ({ratio:.2g} x the {which} limit {lim[which]:.3g}) or the sound "
-                f"speed c too small (particles approach too closely); reduce dt or raise c")
+            return (f"dt = {dt:g} is {ratio:.3g} x the {which} limit {limit:.3g} {where}: reduce dt"
+                    + (", or raise the sound speed" if which == "acoustic" else ""))
+        return (f"not the time step alone: dt = {dt:g} was within every stability limit {where} "
+                f"(tightest: {which}, {ratio:.2g} x its limit {limit:.3g}), so a force grew within "
+                f"one step -- check the interaction parameters, external and wall forces and the EOS "
+                f"at these particles (last_frame.gsd)")
+
+    def _density_cause(self, sim, vmax):
+        """A density out of range: dt past a limit, or a flow fast enough to compress the liquid."""
+        which, limit, ratio, where = self._tightest(sim)
+        eos = sim.model.eos
+        if ratio > 1 or not hasattr(eos, "sound_speed"):
+            return self._cause(sim)
+        mach = vmax / eos.sound_speed()
+        return (f"the flow compresses the liquid beyond the range: largest Mach number |v|/c = "
+                f"{mach:.2g} (a weakly compressible liquid changes its density by about Ma), with dt "
+                f"within every limit {where}; raise the sound speed, slow the flow, or widen the "
+                f"range if the EOS holds beyond it")
 
     def _trip(self, sim, quantity, what, ids, cause=None):
         if self.last_frame is not None:
@@ -139,9 +268,6 @@ class Guards:
             except Exception as exc:  # the error below matters more than the frame
                 warnings.warn(f"Guards: could not write the last frame ({exc})")
         raise GuardError(sim.step, quantity, what, np.sort(np.asarray(ids)), cause or self._cause(sim))
-
-    def min_distance_for(self, sim):
-        return 0.02 * sim.state.spacing if self.min_distance is None else float(self.min_distance)
 
     def density_bounds(self, sim):
         """(lo, hi) mass-density bounds, or None (no check: no range, or a model without an EOS)."""
@@ -155,57 +281,137 @@ class Guards:
             return None
         return self.density_range[0] * eos.rho0, self.density_range[1] * eos.rho0
 
-    # ------------------------------------------------------------------ the check
-    def check(self, sim):
-        """Raise :class:`GuardError` if the state after the current step is bad."""
+    @staticmethod
+    def _largest(values, k=10):
+        return np.argsort(values)[-k:][::-1]
+
+    # ------------------------------------------------------------------ the checks
+    def check(self, sim, full=False):
+        """Raise :class:`GuardError` if the state after the current step is bad; ``full``: the
+        pair-distance checks too, whatever the step (before a checkpoint)."""
+        st = sim.state
+        d = sim.density
+        rho = st.mass * d if d is not None and d.shape[0] == st.N else None
+        s = scan_particles(st.x, st.v, sim.f, sim.inverse_masses, sim.f2, rho)
+        self._limits_now = None
+        if s["bad"]:
+            self._non_finite(sim, rho)
+        for name, a in st.extra.items():
+            if a.dtype.kind == "f" and not np.isfinite(a).all():
+                self._trip(sim, name, "is not finite",
+                           st.id[~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)])
+        dt, delta = sim.integrator.dt, st.spacing
+        vmax, amax = math.sqrt(s["v2max"]), math.sqrt(s["a2max"])
+        lim = timestep_limits(sim.model, st, d=d, vmax=vmax, amax=amax)
+        self._limits_now = lim
+        if self.max_displacement and vmax * dt > self.max_displacement * delta:
+            speed = np.sqrt((st.v ** 2).sum(1))
+            self._trip(sim, "speed", f"|v| dt = {vmax * dt / delta:.3g} Delta per step, above the limit "
+                       f"{self.max_displacement:g} Delta,", st.id[self._largest(speed)])
+        if self.max_kick and amax * dt * dt > self.max_kick * delta:
+            f = sim.f if sim.f2 is None else sim.f + sim.f2
+            acc = np.sqrt((f ** 2).sum(1)) * sim.inverse_masses
+            self._trip(sim, "acceleration", f"|a| dt^2 = {amax * dt * dt / delta:.3g} Delta per step, "
+                       f"above the limit {self.max_kick:g} Delta,", st.id[self._largest(acc)])
+        bounds = self.density_bounds(sim) if rho is not None else None
+        if bounds is not None and (s["rho_min"] < bounds[0] or s["rho_max"] > bounds[1]):
+            lo, hi = bounds
+            worst = s["rho_min"] if s["rho_min"] < lo else s["rho_max"]
+            self._trip(sim, "density", f"{worst:.4g} outside the valid range [{lo:.4g}, {hi:.4g}]",
+                       st.id[(rho < lo) | (rho > hi)], self._density_cause(sim, vmax))
+        if self.timestep and sim.dt_policy != "ignore" and dt > lim["limit"]:
+            which = min((k for k in ("acoustic", "viscous", "force", "thermal") if k in lim),
+                        key=lambda k: lim[k])
+            msg = f"limit {lim[which]:.4g} exceeded by dt = {dt:g}"
+            if sim.dt_policy == "refuse":
+                big = (np.sqrt((sim.f ** 2).sum(1)) * sim.inverse_masses if which == "force"
+                       else (st.v ** 2).sum(1))
+                self.last_limits = lim
+                self._trip(sim, f"{which} time step", msg, st.id[self._largest(big)])
+            elif not self._warned_dt:
+                self._warned_dt = True
+                warnings.warn(f"step {sim.step}: {which} {msg}", TimeStepWarning, stacklevel=3)
+        if full or sim.step % self.pair_period == 0:
+            self.check_pairs(sim)
+        self.last_limits = lim
+
+    def _non_finite(self, sim, rho):
         st = sim.state
         arrays = [("position", st.x), ("velocity", st.v), ("force", sim.f)]
-        arrays += [(name, a) for name, a in st.extra.items() if a.dtype.kind == "f"]
+        if sim.f2 is not None:
+            arrays.append(("force", sim.f2))
+        if rho is not None:
+            arrays.append(("density", rho))
         for name, a in arrays:
-            if not np.isfinite(a).all():
-                bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
-                self._trip(sim, name, "is not finite", st.id[bad])
-        d = getattr(sim, "density", None)
-        if d is not None and d.shape[0] == st.N:
-            rho = st.mass * d
-            if not np.isfinite(rho).all():
-                self._trip(sim, "density", "is not finite", st.id[~np.isfinite(rho)])
-            bounds = self.density_bounds(sim)
-            if bounds is not None:
-                lo, hi = bounds
-                if rho.min() < lo or rho.max() > hi:
-                    bad = (rho < lo) | (rho > hi)
-                    centre = math.sqrt(lo * hi) if lo > 0 else hi
-                    k = int(np.argmax(np.abs(np.log(np.maximum(rho, 1e-300) / centre))))  # worst
-                    self._trip(sim, "density", f"{rho[k]:.4g} outside the valid range "
-                               f"[{lo:.4g}, {hi:.4g}]", st.id[bad])
-        rmin = self.min_distance_for(sim)
+            bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
+            if bad.any():
+                cause = None
+                if name in ("force", "density") and np.isfinite(st.x).all():
+                    near = self._nearest(sim)[0]
+                    close = near[bad].min() if bad.any() else math.inf
+                    if self.stop_distance and close < (self.stop_distance * st.spacing) ** 2:
+                        cause = self._coincidence_cause(sim, math.sqrt(close))
+                self._trip(sim, name, "is not finite", st.id[bad], cause)
+
+    def _nearest(self, sim):
         nl = sim.engine.nlist
-        if rmin > 0 and sim.step % self.overlap_period == 0 and getattr(nl, "start", None) is not None:
-            m2, partner = min_pair_distance2(st.x, st.box.L, nl.start, nl.neighbors)
-            if m2.min() < rmin * rmin:
-                bad = np.flatnonzero(m2 < rmin * rmin)
-                both = np.unique(np.concatenate([bad, partner[bad]]))  # both particles of each pair
-                self._trip(sim, "pair distance", f"{math.sqrt(m2.min()):.4g} below the overlap "
-                           f"threshold {rmin:.4g}", st.id[both])
-        if self.timestep and sim.dt_policy != "ignore":
-            lim = sim.timestep_limits()
-            dt = sim.integrator.dt
-            if dt > lim["limit"]:
-                which = min((k for k in ("acoustic", "viscous", "force", "thermal") if k in lim),
-                            key=lambda k: lim[k])
-                msg = f"limit {lim[which]:.4g} (spec Sec. 11.1) exceeded by dt = {dt:g}"
-                if sim.dt_policy == "refuse":
-                    if which == "force":
-                        a = np.sqrt((sim.f ** 2).sum(1)) / st.mass
-                        ids = st.id[np.argsort(a)[-10:][::-1]]
-                    else:
-                        ids = st.id[np.argsort((st.v ** 2).sum(1))[-10:][::-1]]
-                    self.last_limits = lim
-                    self._trip(sim, f"{which} time step", msg, ids)
-                elif not self._warned:
-                    self._warned = True
-                    warnings.warn(f"step {sim.step}: {which} {msg}", TimeStepWarning, stacklevel=3)
-            self.last_limits = lim
-        elif self.last_limits is None:
-            self.last_limits = timestep_limits(sim.model, st, sim.f)
+        stored = nl.has_pairs  # a list the engine keeps (not one built for this check)
+        le = sim.engine.lees_edwards
+        shift = le.offset(sim.state.box) if le is not None else 0.0
+        out = nearest_partners2(sim.state.x, sim.state.box.L, shift, nl.start, nl.neighbors)
+        if not stored:
+            nl.drop_pairs()
+        return out
+
+    def _coincidence_cause(self, sim, r):
+        kern = sim.model.kernel
+        text = (f"two particles at one position ({r:.3g} apart, Delta = {sim.state.spacing:.3g}): "
+                f"the pair direction is lost to rounding")
+        if isinstance(kern, _SPH_KERNELS) and sim.state.dim not in kern.positive_definite_dims:
+            text += (f"; the {kern.name} kernel pairs in {sim.state.dim}D (see the pairing warning): "
+                     f"use a Wendland kernel or a smaller rc")
+        elif self.pairing is not None:
+            text += "; or " + self._cause(sim)
+        return text
+
+    def check_pairs(self, sim):
+        """The stop distance and the pairing measurement (see the module docstring)."""
+        if not (self.stop_distance or self.paired_fraction):
+            return
+        st = sim.state
+        near2, _ = self._nearest(sim)
+        delta = st.spacing
+        if self.stop_distance and near2.min() < (self.stop_distance * delta) ** 2:
+            bad = near2 < (self.stop_distance * delta) ** 2
+            r = math.sqrt(near2.min())
+            self._trip(sim, "pair distance", f"{r:.3g} below the stop distance "
+                       f"{self.stop_distance * delta:.3g}", st.id[bad], self._coincidence_cause(sim, r))
+        kern = sim.model.kernel
+        if not isinstance(kern, _SPH_KERNELS) or st.N == 0:
+            return  # DPD-like soft forces overlap by design: no pairing to report
+        frac = float(np.mean(near2 < (self.pair_distance * delta) ** 2))
+        self.pairing = (sim.step, frac, math.sqrt(float(near2.min())))
+        if self.paired_fraction and frac > self.paired_fraction and self.pairing_warning is None:
+            self.pairing_warning = pairing_message(sim.step, frac, self.pairing[2], self.pair_distance,
+                                                   kern, delta, st.dim)
+            if self.report is not None:
+                self.report(self.pairing_warning)
+            else:
+                warnings.warn(self.pairing_warning, PairingWarning, stacklevel=3)
+
+
+def pairing_message(step, fraction, r_min, pair_distance, kernel, delta, dim):
+    """The pairing warning's text: what was measured, what it is, the remedy."""
+    text = (f"step {step}: pairing: {100 * fraction:.3g}% of the particles have a partner closer than "
+            f"{pair_distance:g} Delta (closest pair {r_min / delta:.3g} Delta); kernel {kernel.name}, "
+            f"rc = {kernel.rc / delta:.3g} Delta. ")
+    if dim not in kernel.positive_definite_dims:
+        text += (f"The {kernel.name} kernel is not positive definite in {dim}D (its Fourier transform "
+                 f"is negative at some wavenumbers), which lets a kernel-summed-density liquid "
+                 f"collapse into close pairs (the pairing instability; Dehnen & Aly 2012). ")
+    text += ("At large supports every kernel lets warm particles pair: the pair repulsion near r = 0, "
+             "(P_i/d_i^2 + P_j/d_j^2) F(0) r, weakens as rc^-(D+2). ")
+    return text + ("This is the model's behaviour, not a numerical blow-up: the run goes on. Remedy: "
+                   "a Wendland kernel (wendland_c2, wendland_c4, wendland_c6) at a smaller support, "
+                   "e.g. wendland_c4 at rc = 2.5 Delta; measured kernels and supports: docs/io.md, "
+                   "\"Pairing\".")

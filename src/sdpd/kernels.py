@@ -158,11 +158,18 @@ class Kernel:
     dim : int
         Spatial dimension, 2 or 3.
 
-    Subclasses set ``name``, ``h_over_rc``, ``norm`` = {2: N_2D, 3: N_3D} and the names of
-    the numba shape functions in this module (``shape_w_name``, ``shape_f_name``).
+    Subclasses set ``name``, ``h_over_rc``, ``norm`` = {2: N_2D, 3: N_3D}, the names of
+    the numba shape functions in this module (``shape_w_name``, ``shape_f_name``) and
+    ``positive_definite_dims``: the dimensions in which the kernel's Fourier transform is
+    non-negative.  A kernel-summed-density SPH liquid is stable against pairing only there
+    (Dehnen & Aly 2012, MNRAS 425, 1068): the Wendland functions are positive definite in the
+    dimension they are built for and below (Wendland 1995); Lucy's kernel is Wendland's C2
+    function for one dimension, and the B-splines' radial forms have negative lobes in 2D and
+    3D (checked by quadrature in tests/test_kernels.py).
     """
 
     name: str = "kernel"
+    positive_definite_dims: tuple = ()
     h_over_rc: float = 1.0
     norm: dict = {}
     shape_w_name: str = ""
@@ -252,6 +259,7 @@ class WendlandC2Kernel(Kernel):
     """Wendland C2, (1-q)^4 (1+4q), h = rc (spec Sec. 3; Mirheo's kernel). F = 20 N_D (1-q)^3/rc^(D+2)."""
     name = "wendland_c2"
     norm = {2: 7.0 / math.pi, 3: 21.0 / (2.0 * math.pi)}
+    positive_definite_dims = (1, 2, 3)
     shape_w_name, shape_f_name = "wendland2_w", "wendland2_f"
 
 
@@ -259,6 +267,7 @@ class WendlandC4Kernel(Kernel):
     """Wendland C4, (1-q)^6 (1+6q+35q^2/3) (spec Sec. 3). F = (56/3) N_D (1+5q)(1-q)^5/rc^(D+2)."""
     name = "wendland_c4"
     norm = {2: 9.0 / math.pi, 3: 495.0 / (32.0 * math.pi)}
+    positive_definite_dims = (1, 2, 3)
     shape_w_name, shape_f_name = "wendland4_w", "wendland4_f"
 
 
@@ -266,6 +275,7 @@ class WendlandC6Kernel(Kernel):
     """Wendland C6, (1-q)^8 (1+8q+25q^2+32q^3) (spec Sec. 3). F = 22 N_D (1+7q+16q^2)(1-q)^7/rc^(D+2)."""
     name = "wendland_c6"
     norm = {2: 78.0 / (7.0 * math.pi), 3: 1365.0 / (64.0 * math.pi)}
+    positive_definite_dims = (1, 2, 3)
     shape_w_name, shape_f_name = "wendland6_w", "wendland6_f"
 
 

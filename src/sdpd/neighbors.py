@@ -406,6 +406,17 @@ class NeighborList:
     def neighbors(self, value):
         self._neighbors = value
 
+    @property
+    def has_pairs(self) -> bool:
+        """True while the CSR half list exists (always after a build with ``store_pairs``)."""
+        return self._start is not None
+
+    def drop_pairs(self):
+        """Release a list that was built on first read (``store_pairs`` False); the grid stays,
+        and ``start``/``neighbors`` build it again when next read.  No effect on a stored list."""
+        if not self.store_pairs:
+            self._start = self._neighbors = None
+
     def walk_capacity(self):
         """Slots that bound any particle's half-stencil candidates: the particles of three
         consecutive slabs (a particle's stencil spans its slab and the two beside it)."""

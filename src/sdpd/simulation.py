@@ -19,16 +19,14 @@ import numpy as np
 
 from .engine import PairEngine
 from .integrators import VelocityVerlet
+from .errors import SimulationError
 from .models.base import PairModel
+from .models.thermal import ThermalDomainError
 from .observables import density_stats, kinetic_temperature, pressure_tensor
 from .state import State, all_finite
 from .timestep import check_timestep, timestep_limits
 
 __all__ = ["Simulation", "SimulationError"]
-
-
-class SimulationError(RuntimeError):
-    pass
 
 
 class Simulation:
@@ -161,10 +159,21 @@ class Simulation:
         steps = int(steps)
         if steps < 0:
             raise ValueError("Simulation.run: steps must be >= 0")
-        st, integ = self.state, self.integrator
         if self._last_act != self.step:
             self._act(self._wants(self.step))
-        t0 = time.perf_counter()
+        t0, step0 = time.perf_counter(), self.step
+        try:
+            self._run_steps(steps, progress)
+        except ThermalDomainError as exc:  # a model's own domain check, during the step's forces
+            exc.args = (f"step {self.step}: {exc}",)
+            raise
+        finally:
+            self.timings["steps"] += self.step - step0
+            self.timings["seconds"] += time.perf_counter() - t0
+        return self
+
+    def _run_steps(self, steps, progress):
+        st, integ = self.state, self.integrator
         hooks = self.drift_hooks
         for _ in range(steps):
             for h in hooks:
@@ -180,15 +189,12 @@ class Simulation:
             self._compute_forces(True, want_virial=bool(ops))
             integ.second_half(self)
             if self.guards is not None:
-                self.guards.check(self)
-            if not all_finite(self.f, st.v):
+                self.guards.check(self)  # includes the finite check below
+            elif not all_finite(self.f, st.v):
                 self._check_finite()
             self._act(ops)
             if progress is not None:
                 progress(self)
-        self.timings["steps"] += steps
-        self.timings["seconds"] += time.perf_counter() - t0
-        return self
 
     # ------------------------------------------------------------------ checkpoints
     def save_checkpoint(self, path, meta=None):
@@ -210,6 +216,11 @@ class Simulation:
                               f"{ids.tolist()}: the run is unstable (dt too large, or c too small?)")
 
     # ------------------------------------------------------------------ observables
+    @property
+    def inverse_masses(self):
+        """1/m_i of each particle, 0 for the frozen types (not integrated) [1/mass]."""
+        return self._inv_m
+
     @property
     def density(self):
         """Number density d_i of each particle at the last force evaluation [1/length^D]."""

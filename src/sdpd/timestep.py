@@ -27,16 +27,19 @@ class TimeStepWarning(UserWarning):
     pass
 
 
-def timestep_limits(model, state, forces=None, d=None) -> dict:
+def timestep_limits(model, state, forces=None, d=None, vmax=None, amax=None) -> dict:
     """Return {'acoustic', 'viscous', 'force', 'thermal', 'limit'} [time] for ``model`` on ``state``.
 
     A model without an EOS (DPD) supplies its own ``timestep_limits(state, forces)``.  Thermal
     models (a fundamental relation instead of an EOS) need the number densities ``d`` of the
-    last force evaluation for c, rho and chi."""
+    last force evaluation for c, rho and chi.  ``vmax`` [length/time] and ``amax``
+    [length/time^2], when given, replace the largest speed of ``state`` and the largest
+    acceleration of ``forces`` (the run guards compute both in their per-step pass)."""
     if hasattr(model, "timestep_limits"):
         return model.timestep_limits(state, forces)
     delta = state.spacing
-    vmax = float(np.sqrt((state.v ** 2).sum(1)).max())
+    if vmax is None:
+        vmax = float(np.sqrt((state.v ** 2).sum(1)).max())
     if hasattr(model, "eos"):
         c, rho0 = model.eos.sound_speed(), model.rho0
     else:
@@ -46,8 +49,9 @@ def timestep_limits(model, state, forces=None, d=None) -> dict:
     out = {"acoustic": 0.25 * delta / (c + vmax)}
     nu = model.eta / rho0
     out["viscous"] = 0.125 * delta ** 2 / nu if nu > 0 else math.inf
-    if forces is not None:
+    if amax is None and forces is not None:
         amax = float(np.sqrt((forces ** 2).sum(1) / state.mass ** 2).max())
+    if amax is not None:
         out["force"] = 0.25 * math.sqrt(delta / amax) if amax > 0 else math.inf
     else:
         out["force"] = math.inf

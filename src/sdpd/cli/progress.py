@@ -72,10 +72,14 @@ class Progress:
         row = self.logger.last if self.logger is not None else None
         if row is None:
             from ..observables import kinetic_temperature
-            return {"T": kinetic_temperature(self.sim.state)}
-        out = {"T": row["kT"]}
-        if "P_total" in row:
-            out["P"] = row["P_total"]
+            out = {"T": kinetic_temperature(self.sim.state)}
+        else:
+            out = {"T": row["kT"]}
+            if "P_total" in row:
+                out["P"] = row["P_total"]
+        g = self.sim.guards
+        if g is not None and g.pairing_warning is not None:  # pairing reported: show its course
+            out["paired%"] = 100.0 * g.pairing[1]
         return out
 
     def __call__(self, sim):

@@ -62,8 +62,8 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     file to continue from (the outputs in ``out`` are appended to); ``checkpoint_period``
     overrides ``output.checkpoint_period``.
     """
-    from ..config import build_simulation
-    from ..guards import GuardError, Guards
+    from ..config import build_guards, build_simulation
+    from ..guards import GuardError
     from ..io import RunLog, save_checkpoint, write_state
     from ..simulation import SimulationError
 
@@ -114,7 +114,12 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     if thermo is not None:
         sim.loggers.append(thermo)
     sim.writers.extend(writers)
-    sim.guards = Guards(last_frame=os.path.join(out, "last_frame.gsd"))
+
+    def pairing_report(text):
+        log.event(f"warning: {text}")
+        print(f"sdpd: warning: {text}", file=sys.stderr, flush=True)
+
+    sim.guards = build_guards(case, last_frame=os.path.join(out, "last_frame.gsd"), report=pairing_report)
     flow_ops = _flow_operations(case, sim, out, restart is not None)
     flow_summary = {}
 
@@ -125,6 +130,8 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     meta = {"case": case, "source": str(source)}
 
     def checkpoint(sim_):
+        if sim_.guards is not None:  # the pair checks too: no checkpoint of a rejected state
+            sim_.guards.check_pairs(sim_)
         save_checkpoint(sim_, ckpt_path, meta=meta)
         log.event(f"checkpoint at step {sim_.step} -> {ckpt_path}")
 
@@ -159,6 +166,9 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
             checkpoint(sim)
         except CheckpointError as exc:  # e.g. a model or body force without to_dict()
             log.event(f"no checkpoint written: {exc}")
+        except GuardError as exc:
+            status, error = "unstable", str(exc)
+    if status in ("completed", "interrupted"):
         if case["output"]["final_state"]:
             write_state(os.path.join(out, "final_state.npz"), sim)
             write_state(os.path.join(out, "final_state.gsd"), sim)
@@ -172,6 +182,12 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     }
     if prog.signal_name:
         summary["signal"] = prog.signal_name
+    if sim.guards is not None and sim.guards.pairing is not None:
+        step_, frac, closest = sim.guards.pairing
+        summary["pairing"] = {"step": step_, "paired_fraction": frac, "closest_pair": closest,
+                              "pair_distance": sim.guards.pair_distance * st.spacing}
+        if sim.guards.pairing_warning:
+            summary["pairing"]["warning"] = sim.guards.pairing_warning
     if restart is not None:
         summary["restarted_from"] = os.fspath(restart)
     summary.update(flow_summary)

@@ -38,10 +38,10 @@ Where each piece lives (``sdpd/config/``)::
 from __future__ import annotations
 
 # the public names, and the helpers other modules and tests import from sdpd.config
-from .build import build_simulation
+from .build import build_guards, build_simulation
 from .schema import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
 from .toml_io import _toml_value, case_to_toml, load_case, loads_case, schema_help, set_override, to_plain
 from .validate import MAX_PARTICLES, lattice_box, validate_case, wall_layers
 
-__all__ = ["CaseError", "SCHEMA", "load_case", "loads_case", "validate_case", "build_simulation",
+__all__ = ["CaseError", "SCHEMA", "load_case", "loads_case", "validate_case", "build_simulation", "build_guards",
            "case_to_toml", "schema_help", "set_override"]

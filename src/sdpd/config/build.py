@@ -6,7 +6,21 @@ from __future__ import annotations
 
 from .schema import EOS_PARAMS, CaseError
 
-__all__ = ["build_simulation"]
+__all__ = ["build_simulation", "build_guards"]
+
+
+def build_guards(case: dict, last_frame=None, report=None):
+    """The :class:`sdpd.guards.Guards` of the case's [guards] table, or None when
+    ``guards.enabled`` is false.  ``last_frame`` and ``report``: see Guards."""
+    from ..guards import Guards
+    g = case["guards"]
+    if not g["enabled"]:
+        return None
+    return Guards(max_displacement=g["max_displacement"], max_kick=g["max_kick"],
+                  density_range=tuple(g["density_range"]) if g["density"] else None,
+                  timestep=g["timestep"], stop_distance=g["stop_distance"],
+                  pair_distance=g["pair_distance"], paired_fraction=g["paired_fraction"],
+                  pair_period=g["pair_period"], last_frame=last_frame, report=report)
 
 
 def build_simulation(case: dict):

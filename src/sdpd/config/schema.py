@@ -65,10 +65,11 @@ SCHEMA = {
                     choices=("tait", "linear", "ideal_gas")),
     },
     "kernel": {
-        "name": Key("str", "lucy", "smoothing kernel (spec Sec. 3)", choices=_KERNEL_NAMES),
+        "name": Key("str", "wendland_c4", "smoothing kernel (docs/model.md; docs/io.md, \"Pairing\", "
+                    "for which kernels and supports pair)", choices=_KERNEL_NAMES),
         "rc": Key("float", None, "support radius (give rc or rc_over_spacing)", "length",
                   minimum=0, exclusive=True),
-        "rc_over_spacing": Key("float", 3.0, "support radius in units of the spacing Delta", "",
+        "rc_over_spacing": Key("float", 2.5, "support radius in units of the spacing Delta", "",
                                minimum=0, exclusive=True),
     },
     "model": {
@@ -160,6 +161,29 @@ SCHEMA = {
         "start_fraction": Key("float", 0.5, "samples from this fraction of the run on (the "
                               "start-up transient is left out)", minimum=0, maximum=1),
         "blocks": Key("int", 10, "blocks of samples for the error bars", minimum=2),
+    },
+    "guards": {
+        "enabled": Key("bool", True, "run guards (docs/io.md, Guards); false = only the stop at a "
+                       "non-finite velocity or force"),
+        "max_displacement": Key("float", 1.0, "stop when a particle moves more than this in one step: "
+                                "max |v| dt / Delta; 0 = off", "Delta", minimum=0),
+        "max_kick": Key("float", 1.0, "stop when one step's force moves a particle more than this: "
+                        "max |a| dt^2 / Delta; 0 = off", "Delta", minimum=0),
+        "density": Key("bool", True, "stop when a density leaves the EOS's valid range, or "
+                       "density_range when the EOS declares none"),
+        "density_range": Key("floats", [0.2, 5.0], "allowed rho/rho0 [lo, hi] for an EOS without a "
+                             "declared valid range", "rho0"),
+        "timestep": Key("bool", True, "check dt against the stability limits every step, as "
+                        "integrator.dt_policy says"),
+        "stop_distance": Key("float", 1e-6, "stop when two particles are closer than this (the pair "
+                             "direction is then lost to rounding); 0 = off", "Delta", minimum=0),
+        "pair_distance": Key("float", 0.3, "a particle with a partner closer than this is paired",
+                             "Delta", minimum=0, exclusive=True),
+        "paired_fraction": Key("float", 0.01, "warn (run log, status lines) when more than this "
+                               "fraction of the particles is paired (SPH kernels); 0 = never",
+                               minimum=0, maximum=1),
+        "pair_period": Key("int", 100, "steps between the pair-distance checks (stop distance, "
+                           "pairing); they also run before every checkpoint", minimum=1),
     },
     "output": {
         "dir": Key("str", "sdpd-output", "output folder (the CLI's --out overrides it)"),

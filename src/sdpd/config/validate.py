@@ -187,6 +187,9 @@ def _cross_checks(case, errors):
         errors.append(CaseError("thermal.T0: give the initial temperature (model.kT = 0 cannot set it)"))
     _physical_checks(case, errors, lat_dim)
     _flow_checks(case, errors)
+    dr = case["guards"]["density_range"]
+    if len(dr) != 2 or not 0 <= dr[0] < dr[1]:
+        errors.append(CaseError(f"guards.density_range: expected [lo, hi] with 0 <= lo < hi, got {dr!r}"))
     if m["zeta"] > (D + 2) * m["eta"] / D:
         errors.append(CaseError(f"model.zeta: {m['zeta']:g} exceeds (D+2) eta / D = "
                                 f"{(D + 2) * m['eta'] / D:g}; the friction coefficient a = (D+2) eta/D "

@@ -49,6 +49,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ..errors import SimulationError
 from ..kernels import Kernel
 from ..noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from ..thermodynamics import FundamentalRelation
@@ -68,7 +69,7 @@ NOISE_FORMS = {"vector": 0, "review": 1}
 _INV_D, _PI, _T, _KBC, _INV_M = range(5)
 
 
-class ThermalDomainError(RuntimeError):
+class ThermalDomainError(SimulationError):
     """A particle left the domain of its fundamental relation (e.g. T <= 0)."""
 
 

@@ -1,0 +1,64 @@
+"""Running a built-in case through the real command line, as a user does (``sdpd run NAME --out
+DIR``), and reading what it leaves: shared by test_default_case.py and test_builtin_cases.py."""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+
+from sdpd.analysis import block_average
+
+
+def sdpd_cmd():
+    exe = shutil.which("sdpd")
+    return [exe] if exe else [sys.executable, "-m", "sdpd.cli"]
+
+
+def run_builtin(name, out, extra=(), threads=1, timeout=1500):
+    """``sdpd run NAME --out OUT [extra]``; returns (CompletedProcess, run.json as a dict).
+
+    ``threads``: NUMBA_NUM_THREADS of the process (the case's ``threads = 0`` means every core
+    numba sees; the suite runs two test processes on two cores, and results do not depend on
+    the thread count, tests/test_reproducibility.py)."""
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    p = subprocess.run(sdpd_cmd() + ["run", name, "--out", str(out)] + list(extra), capture_output=True,
+                       text=True, timeout=timeout, env=env)
+    summary = json.loads((out / "run.json").read_text()) if (out / "run.json").is_file() else {}
+    return p, summary
+
+
+def thermo_columns(out):
+    with open(out / "thermo.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def mean_and_error(values, n_blocks=5):
+    """Block mean and its standard error (sdpd.analysis.block_average)."""
+    mean, err, _ = block_average(values, n_blocks)
+    return mean, err
+
+
+def assert_no_drift(series, label, n_sigma=4.0):
+    """The third and the fourth quarter of ``series`` agree within n_sigma combined block errors."""
+    q = len(series) // 4
+    a, ea = mean_and_error(series[2 * q: 3 * q])
+    b, eb = mean_and_error(series[3 * q:])
+    assert abs(a - b) < n_sigma * np.hypot(ea, eb), f"{label} drifts: {a:.5g} +- {ea:.2g} -> {b:.5g} +- {eb:.2g}"
+
+
+def assert_temperature(cols, kT, label, n_sigma=4.0):
+    """Mean kT over the second half within n_sigma block errors of the input."""
+    kt = cols["kT"][len(cols["kT"]) // 2:]
+    mean, err = mean_and_error(kt)
+    assert abs(mean - kT) < n_sigma * err, f"{label}: kT {mean:.6g} +- {err:.2g}, input {kT}"
+    return mean, err
+
+
+def assert_momentum_conserved(cols, scale, label):
+    """Total momentum at round-off: below 1e-10 of sqrt(N m kT) (its thermal scale)."""
+    p = np.sqrt(cols["px"] ** 2 + cols["py"] ** 2 + cols["pz"] ** 2)
+    assert p.max() < 1e-10 * scale, f"{label}: |p| reaches {p.max():.3g}"
