@@ -11,6 +11,10 @@ import numpy as np
 
 from sdpd.analysis import block_average
 
+#: the largest relative change of the mean pressure from the third to the fourth quarter of a
+#: healthy built-in liquid (test_default_case.py explains the value); a pairing liquid exceeds it
+PRESSURE_DRIFT = 0.03
+
 
 def sdpd_cmd():
     exe = shutil.which("sdpd")
@@ -42,12 +46,22 @@ def mean_and_error(values, n_blocks=5):
     return mean, err
 
 
+def quarter_means(series):
+    """Block means and errors of the third and the fourth quarter of ``series``."""
+    q = len(series) // 4
+    return mean_and_error(series[2 * q: 3 * q]), mean_and_error(series[3 * q:])
+
+
 def assert_no_drift(series, label, n_sigma=4.0):
     """The third and the fourth quarter of ``series`` agree within n_sigma combined block errors."""
-    q = len(series) // 4
-    a, ea = mean_and_error(series[2 * q: 3 * q])
-    b, eb = mean_and_error(series[3 * q:])
+    (a, ea), (b, eb) = quarter_means(series)
     assert abs(a - b) < n_sigma * np.hypot(ea, eb), f"{label} drifts: {a:.5g} +- {ea:.2g} -> {b:.5g} +- {eb:.2g}"
+
+
+def relative_drift(series):
+    """(mean of the fourth quarter) / (mean of the third) - 1."""
+    (a, _), (b, _) = quarter_means(series)
+    return b / a - 1.0
 
 
 def assert_temperature(cols, kT, label, n_sigma=4.0):

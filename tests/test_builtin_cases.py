@@ -1,6 +1,7 @@
-"""Every built-in case of `sdpd cases` (besides the two 3D liquids of test_default_case.py) run to its
-end through the real command line, `sdpd run NAME --out DIR`, with the case's own physical check.
-All at full length: each takes seconds to a minute on one core.
+"""Every built-in case of `sdpd cases` (besides the two 3D liquids of test_default_case.py and
+test_lammps_case.py) run to its end through the real command line, `sdpd run NAME --out DIR`,
+with the case's own physical check.  All at full length: each takes seconds to a minute on one
+core.
 
 The flow cases are deterministic (kT = 0), so their checks are the documented profile errors
 (docs/walls-and-flows.md, "Built-in flow cases") with a margin of about 2x; the liquids are
@@ -16,7 +17,7 @@ from sdpd.cases import CASES
 from sdpd.config import loads_case
 from _cases_cli import assert_momentum_conserved, assert_temperature, run_builtin, thermo_columns
 
-IN_DEFAULT_CASE_TESTS = ("liquid3d", "liquid3d_lammps")
+IN_OWN_FILES = ("liquid3d", "liquid3d_lammps")  # test_default_case.py, test_lammps_case.py
 
 
 def _case(name):
@@ -84,7 +85,7 @@ def check_couette(name, tmp_path):
     out, summary = _flow(name, tmp_path, 0.01)  # documented 0.43%
     case = _case(name)
     eta, U, H = case["model"]["eta"], case["walls"]["velocity_hi"], case["system"]["n"][1]
-    stress = -np.array(summary["wall_forces"]["wall_hi"])[0] / case["system"]["n"][0]
+    stress = -np.array(summary["wall_forces"]["hi"])[0] / case["system"]["n"][0]  # per wall length
     assert stress == pytest.approx(eta * U / H, rel=0.05), stress  # wall shear stress eta U/H
 
 
@@ -121,7 +122,7 @@ CHECKS = {"liquid2d": check_liquid, "smoke": check_liquid, "thermal_step3d": che
 
 
 def test_every_built_in_case_has_a_check():
-    assert set(CHECKS) | set(IN_DEFAULT_CASE_TESTS) == set(CASES)
+    assert set(CHECKS) | set(IN_OWN_FILES) == set(CASES)
 
 
 @pytest.mark.parametrize("name", sorted(CHECKS))

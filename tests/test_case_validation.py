@@ -16,6 +16,7 @@ from sdpd.config import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, _toml_
 VALID = {
     "seed": 3, "threads": 1,
     "system": {"lattice": "sc", "n": 7},
+    "kernel": {"name": "lucy", "rc_over_spacing": 3.0},  # rc = 3: the bounds below assume it
     "model": {"eta": 1.0, "kT": 0.01},
     "integrator": {"dt": 0.01, "steps": 5},
     "output": {"thermo_period": 5, "trajectory_period": 0},
@@ -252,7 +253,7 @@ def test_every_bad_case_is_refused_with_a_sentence(bad):
     ("[model]\neta = -1.0\n", "model.eta", ">= 0"),
     ("[kernel]\nrc_over_spacing = 0.9\n", "kernel.rc_over_spacing", "rc > spacing"),
     ('[system]\nlattice = "square"\ndimension = 3\n', "system.lattice", "3D lattices: sc, fcc"),
-    ("[system]\nn = 3\n", "system.n", "at least 7 cells"),
+    ("[system]\nn = 3\n", "system.n", "at least 6 cells"),
     ('[kernel]\nname = "lucky"\n', "kernel.name", "did you mean 'lucy'"),
     ("[output]\ncheckpoint_period = -5\n", "output.checkpoint_period", ">= 0"),
 ])

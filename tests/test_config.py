@@ -124,12 +124,14 @@ def test_set_override_parses_toml_values():
 def test_build_simulation_matches_hand_built_objects():
     case = loads_case(TINY, "tiny")
     sim = build_simulation(case)
-    # the same run written out by hand (README API); same seeds => identical trajectory
+    # the same run written out by hand (README API); same seeds => identical trajectory; the
+    # schema's default kernel: Wendland C4, rc = 2.5 Delta
     st = sdpd.fluid_state("sc", 7, spacing=1.0, rho0=1.0, kT=0.01, seed=5)
-    model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=3.0, dim=3), sdpd.TaitEOS(rho0=1.0, c0=10.0, gamma=7.0),
-                                eta=1.0, kT=0.01)
+    model = sdpd.IsothermalSDPD(sdpd.WendlandC4Kernel(rc=2.5, dim=3),
+                                sdpd.TaitEOS(rho0=1.0, c0=10.0, gamma=7.0), eta=1.0, kT=0.01)
     ref = sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=0.01, lam=0.5), seed=5)
-    assert sim.state.N == 343 and sim.model.kernel.rc == 3.0 and sim.model.kernel.dim == 3
+    assert sim.state.N == 343 and sim.model.kernel.rc == 2.5 and sim.model.kernel.dim == 3
+    assert isinstance(sim.model.kernel, sdpd.WendlandC4Kernel)
     assert (sim.model.a, sim.model.b) == (model.a, model.b)
     assert sim.model.eos.to_dict() == model.eos.to_dict()
     sim.run(10)
@@ -145,7 +147,7 @@ def test_build_simulation_eos_kernel_and_2d():
                       '[model]\neta = 0.5\nkT = 0.0\n[integrator]\ndt = 0.002\n', "2d")
     sim = build_simulation(case)
     assert sim.state.dim == 2 and sim.state.N == 12 * 7 * 2
-    assert isinstance(sim.model.kernel, sdpd.WendlandC4Kernel) and sim.model.kernel.rc == 1.5
+    assert isinstance(sim.model.kernel, sdpd.WendlandC4Kernel) and sim.model.kernel.rc == 1.25  # 2.5 Delta
     assert isinstance(sim.model.eos, sdpd.LinearEOS) and sim.model.eos.c == 5.0 and sim.model.eos.rho0 == 2.0
     assert sim.state.mass[0] == pytest.approx(2.0 * 0.5 ** 2)  # m = rho0 Delta^D
     assert sim.model.a == pytest.approx(2 * 0.5) and sim.model.b == 0.0  # 2D: a = 2 eta, b = 0
@@ -159,7 +161,7 @@ def test_build_simulation_user_errors_name_the_table():
     with pytest.raises(CaseError, match=r"^integrator\.dt: .*acoustic.*integrator\.dt_policy"):
         build_simulation(loads_case("[system]\nn = 7\n[integrator]\ndt = 0.1\n", "c"))
     # a box shorter than 2 (rc + skin) is now caught by the validation, before anything is built
-    with pytest.raises(CaseError, match=r"^c: system\.n: .*shorter than.*at least 7 cells"):
+    with pytest.raises(CaseError, match=r"^c: system\.n: .*shorter than.*at least 6 cells"):
         loads_case("[system]\nn = 4\n", "c")
 
 

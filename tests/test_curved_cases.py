@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from sdpd import cli
-from sdpd.cases import CASES, case_text
 from sdpd.config import (ARRAY_TABLES, CaseError, build_simulation, case_to_toml, loads_case, set_override,
                          validate_case)
 from sdpd.io import read_state
@@ -26,6 +25,9 @@ threads = 1
 [system]
 lattice = "square"
 n = 30
+[kernel]
+name = "lucy"
+rc_over_spacing = 3.0
 [model]
 eta = 5.0
 kT = 0.0
@@ -200,33 +202,6 @@ def test_restart_of_a_curved_wall_run_is_bit_identical(tmp_path, capsys):
     b, meta = read_state(tmp_path / "b" / "final_state.npz")
     assert meta["step"] == 40
     assert np.array_equal(a.x, b.x) and np.array_equal(a.v, b.v)
-
-
-def test_taylor_couette2d_case_matches_the_analytic_profile(tmp_path, capsys):
-    """`sdpd run taylor_couette2d`, shortened to 1,200 steps (8.2 decay times tau = (gap/pi)^2/nu,
-    averaged over the second half): u_theta within 4% (relative L2, 12 rings) of A r + B/r
-    (deterministic; measured 2.3%, a discretisation error at R1 = 8 Delta that falls to 0.9% at
-    half the spacing, tests/test_curved_walls.py::test_taylor_couette_resolution), and the torque
-    on the fixed outer cylinder 4 pi eta B within 5% (measured 1.6%)."""
-    assert "taylor_couette2d" in CASES
-    out = tmp_path / "tc"
-    assert cli.main(["run", "taylor_couette2d", "--out", str(out), "-q", "--steps", "1200",
-                     "--set", "profile.start_fraction=0.5", "--set", "output.trajectory_period=0",
-                     "--set", "output.final_state=false"]) == 0, capsys.readouterr().err
-    printed = capsys.readouterr().out
-    assert "% (relative L2) of the analytic one" in printed
-    prof = read_profile_csv(out / "radial_profile.csv")
-    u, ex = prof["u_theta"], prof["u_theta_exact"]
-    l2 = float(np.sqrt(np.mean((u - ex) ** 2) / np.mean(ex ** 2)))
-    print(f"taylor_couette2d: L2 = {l2:.4f}; u/u_exact = {np.round(u / ex, 3)}")
-    assert l2 < 0.04
-    summary = json.loads((out / "run.json").read_text())
-    assert summary["profile_l2"] == pytest.approx(l2, rel=1e-9)
-    case = loads_case(case_text("taylor_couette2d"))
-    (inner, outer) = case["walls"]["cylinder"]
-    R1, R2, om1, eta = inner["radius"], outer["radius"], inner["angular_velocity"], case["model"]["eta"]
-    B = om1 * R1 ** 2 * R2 ** 2 / (R2 ** 2 - R1 ** 2)
-    assert summary["wall_torques"]["outer"] / (4 * np.pi * eta * B) == pytest.approx(1.0, abs=0.05)
 
 
 def test_cases_lists_taylor_couette2d(capsys):

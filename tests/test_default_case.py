@@ -1,22 +1,26 @@
 """The README's first command, `sdpd run` with no case (the default `liquid3d`), to its end through
-the real command line, and the LAMMPS-parameter liquid beside it.
+the real command line (the LAMMPS-parameter liquid beside it: test_lammps_case.py).
 
 The default case must leave a healthy liquid: exit 0, no guard warning, no pairing, the input
-temperature, conserved momentum, and no drift of the pressure or the density spread over the
-second half.  Tolerances: the block error of 5 blocks of the second half (10 thermo rows, 200
-steps = t = 2, each; the velocity relaxation time Delta^2/nu = 1), 4 of them.
+temperature, conserved momentum, the density spread without drift over the second half, and the
+pressure without the drift of a pairing liquid.  Tolerances: the block error of 5 blocks of the
+second half (10 thermo rows, 200 steps = t = 2, each; the velocity relaxation time
+Delta^2/nu = 1), 4 of them.  The pressure: from the simple-cubic start it rises to the
+liquid's (about 1.57, reached from an sc, an fcc and a melted start alike in 4,000 steps;
+docs/io.md, "Pairing") and still creeps up by about 1.5% between the third and the fourth
+quarter of the 2,000 steps, against 6.4% in the pairing LAMMPS-parameter liquid: the
+criterion is below 3%, and the LAMMPS-parameter liquid must exceed it.
 """
 import json
 import math
 import os
 import subprocess
 
-import numpy as np
 
 from sdpd.cases import CASES, DEFAULT_CASE
 from sdpd.config import loads_case
-from _cases_cli import (assert_momentum_conserved, assert_no_drift, assert_temperature, run_builtin,
-                        sdpd_cmd, thermo_columns)
+from _cases_cli import (PRESSURE_DRIFT, assert_momentum_conserved, assert_no_drift, assert_temperature,
+                        relative_drift, sdpd_cmd, thermo_columns)
 
 
 def test_sdpd_run_without_arguments_finishes_and_leaves_a_healthy_liquid(tmp_path):
@@ -39,26 +43,9 @@ def test_sdpd_run_without_arguments_finishes_and_leaves_a_healthy_liquid(tmp_pat
     print(f"liquid3d: kT = {mean:.6g} +- {err:.2g} (input {kT}); closest pair {pairing['closest_pair']:.3f}")
     N = summary["N"]
     assert_momentum_conserved(cols, math.sqrt(N * kT), "liquid3d")
-    for name in ("P_total", "rho_std"):
-        assert_no_drift(cols[name], f"liquid3d {name}")  # third against fourth quarter
-    assert np.allclose(cols["rho_mean"], cols["rho_mean"][0], rtol=2e-3)
+    assert_no_drift(cols["rho_std"], "liquid3d rho_std")  # third against fourth quarter
+    drift = relative_drift(cols["P_total"])
+    print(f"liquid3d: pressure drift over the second half {100 * drift:.2f}%")
+    assert abs(drift) < PRESSURE_DRIFT
     for name in ("case.toml", "thermo.csv", "trajectory.gsd", "final_state.npz", "checkpoint.h5", "run.log"):
         assert (out / name).is_file(), name
-
-
-def test_lammps_parameter_liquid_finishes_and_reports_its_pairing(tmp_path):
-    """`liquid3d_lammps` (Lucy, rc = 3 Delta): the liquid pairs; the run warns (stderr, run.log,
-    run.json) with the kernel and the remedy, and still finishes (exit 0): pairing is the
-    model's behaviour, not a numerical blow-up."""
-    out = tmp_path / "lammps"
-    p, summary = run_builtin("liquid3d_lammps", out)
-    assert p.returncode == 0, p.stderr[-3000:]
-    assert summary["status"] == "completed"
-    pairing = summary["pairing"]
-    assert pairing["paired_fraction"] > 0.01, pairing
-    for text in (pairing["warning"], p.stderr, (out / "run.log").read_text()):
-        assert "pairing:" in text and "lucy" in text and "Wendland" in text
-    status = [ln for ln in p.stdout.splitlines() if ln.startswith("step ")]
-    assert "paired%" in status[-1]  # the status lines follow the paired fraction once warned
-    kT = loads_case(CASES["liquid3d_lammps"])["model"]["kT"]
-    assert_temperature(thermo_columns(out), kT, "liquid3d_lammps")

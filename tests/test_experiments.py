@@ -19,6 +19,7 @@ import pytest
 from sdpd.cli import main
 from sdpd.experiments import EXPERIMENTS, run_experiment
 from sdpd.experiments.fluctuations import water_table
+from sdpd.experiments.pairing import markdown_table as pairing_markdown, table as pairing_table
 
 
 def test_water_example_matches_review():
@@ -50,4 +51,16 @@ def test_cost_experiment_cli(tmp_path, capsys):
     assert "per pair" in out and "per particle" in out
     res = json.load(open(tmp_path / "cost.json"))
     assert res["per_pair_ratio"] > 0 and res["per_particle_ratio"] > 0
-    assert set(EXPERIMENTS) == {"resolution", "fluctuations", "cost"}
+    assert set(EXPERIMENTS) == {"resolution", "fluctuations", "cost", "pairing"}
+
+
+def test_pairing_experiment_quick(tmp_path):
+    """Lucy (not positive definite in 3D) pairs at rc = 2.5 and 3 Delta within 2,000 steps;
+    Wendland C4 at rc = 2.5 Delta does not (the study's full table: docs/io.md, "Pairing")."""
+    res = run_experiment("pairing", quick=True, out=tmp_path, say=lambda *a: None)
+    assert (tmp_path / "pairing.json").is_file() and (tmp_path / "pairing.png").is_file()
+    runs = {(r["kernel"], r["rc"]): r for r in res["runs"]}
+    assert runs[("lucy", 2.5)]["pairs"] and runs[("lucy", 3.0)]["pairs"]
+    assert runs[("wendland_c4", 2.5)]["paired_max"] < 0.01 and not runs[("wendland_c4", 2.5)]["pairs"]
+    assert res["fourier_minimum"]["lucy/3D"] < 0 <= res["fourier_minimum"]["wendland_c4/3D"]
+    assert "lucy" in pairing_table(res) and "rc = 2.5" in pairing_markdown(res)

@@ -21,7 +21,7 @@ from sdpd.observables import kinetic_temperature
 # likely cause: ...
 MESSAGE = re.compile(r"^step (\d+): (.+?) (is not finite|.+ outside the valid range .+|.+ below the "
                      r"stop distance .+|\|v\| dt = .+ above the limit .+|\|a\| dt\^2 = .+ above the "
-                     r"limit .+|limit .+ exceeded by dt = .+) for particle ids \[[\d, .]+\]; "
+                     r"limit .+|grew .+ x in one step .+ above the limit .+|limit .+ exceeded by dt = .+) for particle ids \[[\d, .]+\]; "
                      r"likely cause: .+")
 
 
@@ -67,8 +67,8 @@ def test_unstable_case_stops_at_the_first_non_finite_value(tmp_path):
     k0 = first_step_where(ref, non_finite)
     sim, _ = unstable_sim(eos)
     # only the non-finite check: speed, acceleration and density would stop it earlier
-    sim.guards = Guards(max_displacement=0, max_kick=0, density_range=None, stop_distance=0,
-                        last_frame=tmp_path / "last.gsd")
+    sim.guards = Guards(max_displacement=0, max_kick=0, max_energy_growth=0, density_range=None,
+                        stop_distance=0, last_frame=tmp_path / "last.gsd")
     with pytest.raises(GuardError) as e:
         sim.run(1000)
     err = e.value
@@ -131,7 +131,7 @@ def test_a_blow_up_stops_before_the_temperature_has_grown_tenfold(make, dt):
     assert sim.step <= k, (sim.step, k, str(e.value))
     assert str(e.value).startswith(f"step {sim.step}: ")
     if isinstance(e.value, GuardError):
-        assert e.value.quantity in ("speed", "acceleration", "density"), str(e.value)
+        assert e.value.quantity in ("speed", "acceleration", "kinetic energy", "density"), str(e.value)
         assert MESSAGE.match(str(e.value)), str(e.value)
         assert "reduce dt" in e.value.cause  # dt was past a limit at the last good step
     else:  # the thermal model's own check (T <= 0) comes first: a clear error too
@@ -166,22 +166,24 @@ def test_stop_distance_names_two_particles_at_one_position():
     assert "two particles at one position" in e.value.cause
 
 
-def _pairing_sim(kernel_cls, seed=1):
-    st = sdpd.fluid_state("sc", 10, spacing=1.0, rho0=1.0, kT=0.01, seed=seed)
-    model = sdpd.IsothermalSDPD(kernel_cls(3.0, 3), sdpd.TaitEOS(rho0=1.0, c0=10.0), eta=1.0, kT=0.01)
+def _pairing_sim(kernel_cls, rc, seed=1):
+    """The 2D liquid of the pairing study (hexagonal start, 1,600 particles, kT = 0.01)."""
+    st = sdpd.fluid_state("hexagonal", (40, 20), spacing=1.0, rho0=1.0, kT=0.01, seed=seed)
+    model = sdpd.IsothermalSDPD(kernel_cls(rc, 2), sdpd.TaitEOS(rho0=1.0, c0=10.0), eta=1.0, kT=0.01)
     return sdpd.Simulation(st, model, sdpd.VelocityVerlet(0.01), seed=seed + 1)
 
 
 def test_pairing_is_a_warning_with_the_kernel_and_the_remedy_not_a_stop():
-    """Lucy, rc = 3 Delta, 3D: the pairing study's combination that pairs (7% of the particles by
-    10^4 steps from a lattice); more than 1% are paired within 1,500 steps, and the run goes on."""
-    sim = _pairing_sim(sdpd.LucyKernel)
+    """Lucy, rc = 3 Delta, 2D: a combination of the pairing study that pairs (8% of the particles
+    by 10^4 steps from the lattice); more than 1% are paired within 1,500 steps, and the run
+    goes on."""
+    sim = _pairing_sim(sdpd.LucyKernel, 3.0)
     sim.guards = Guards()
     with pytest.warns(PairingWarning) as w:
         sim.run(1500)
     assert sim.step == 1500
     text = str(w[0].message)
-    for part in ("pairing:", "lucy", "rc = 3 Delta", "not positive definite in 3D", "Wendland",
+    for part in ("pairing:", "lucy", "rc = 3 Delta", "not positive definite in 2D", "Wendland",
                  "not a numerical blow-up"):
         assert part in text, text
     step, frac, closest = sim.guards.pairing
@@ -189,11 +191,12 @@ def test_pairing_is_a_warning_with_the_kernel_and_the_remedy_not_a_stop():
 
 
 def test_a_wendland_liquid_does_not_pair():
-    sim = _pairing_sim(sdpd.WendlandC4Kernel)
+    """Wendland C4 at rc = 2.5 Delta (the default): no particle closer than 0.5 Delta in the study."""
+    sim = _pairing_sim(sdpd.WendlandC4Kernel, 2.5)
     reports = []
     sim.guards = Guards(report=reports.append)
     sim.run(1500)
-    assert reports == [] and sim.guards.pairing[1] < 0.01
+    assert reports == [] and sim.guards.pairing[1] == 0.0 and sim.guards.pairing[2] > 0.5
 
 
 def test_nearest_partners_see_both_ends_of_every_pair():
@@ -254,7 +257,8 @@ def test_cell_walk_guards_keep_no_list():
 def test_timestep_guard_follows_the_dt_policy():
     sim, limit = unstable_sim()
     sim.dt_policy = "warn"
-    sim.guards = Guards(max_displacement=0, max_kick=0, stop_distance=0, density_range=None)
+    sim.guards = Guards(max_displacement=0, max_kick=0, max_energy_growth=0, stop_distance=0,
+                        density_range=None)
     with pytest.warns(sdpd.timestep.TimeStepWarning, match="viscous"):
         sim.run(1)
     sim.dt_policy = "refuse"
@@ -263,6 +267,7 @@ def test_timestep_guard_follows_the_dt_policy():
 
 
 @pytest.mark.parametrize("kwargs", [{"max_displacement": -1.0}, {"max_kick": math.nan},
+                                    {"max_energy_growth": 0.5},
                                     {"stop_distance": -1e-6}, {"pair_distance": 0.0},
                                     {"paired_fraction": 1.5}, {"pair_period": 0},
                                     {"pair_period": 2.5}, {"density_range": (2.0, 1.0)}])
@@ -277,6 +282,7 @@ def test_guard_parameters_are_validated(kwargs):
                                         ("pair_period = 0", "guards.pair_period"),
                                         ("paired_fraction = 2.0", "guards.paired_fraction"),
                                         ("enabled = 1", "guards.enabled"),
+                                        ("max_energy_growth = 1.0", "guards.max_energy_growth"),
                                         ("stop_distanse = 1e-6", "guards.stop_distanse")])
 def test_guards_table_is_validated(line, path):
     with pytest.raises(CaseError, match=re.escape(path)):
@@ -291,13 +297,14 @@ def test_guards_table_builds_the_guards():
 
 
 def test_cli_unstable_run_stops_with_the_message_and_keeps_a_good_checkpoint(tmp_path, capsys):
-    case = tmp_path / "case.toml"
-    case.write_text('seed = 3\nthreads = 1\n[system]\nlattice = "square"\nn = 10\n'
-                    "[model]\neta = 10.0\nkT = 0.01\n"
-                    '[integrator]\ndt = 0.125\nsteps = 1000\ndt_policy = "ignore"\n'
-                    "[output]\nthermo_period = 1\ntrajectory_period = 1\ncheckpoint_period = 1\n")
+    """`sdpd run smoke --dt 0.3` (12.7 x the acoustic limit) with dt_policy = "ignore": unguarded,
+    kT goes 0.01, 0.018, 1.24, 1.6e5 at steps 0-3; guarded, the run stops at step 2 and the
+    checkpoint (every step) holds step 1, the last state that passed every guard."""
     out = tmp_path / "out"
-    assert main(["run", str(case), "--out", str(out), "-q"]) == 1
+    args = ["run", "smoke", "--out", str(out), "-q", "--dt", "0.3", "--set", 'integrator.dt_policy="ignore"',
+            "--set", "output.thermo_period=1", "--set", "output.trajectory_period=1",
+            "--set", "output.checkpoint_period=1"]
+    assert main(args) == 1
     err = capsys.readouterr().err
     assert "Traceback" not in err
     line = err.strip().splitlines()[-1]
@@ -305,7 +312,8 @@ def test_cli_unstable_run_stops_with_the_message_and_keeps_a_good_checkpoint(tmp
     m = MESSAGE.match(line[len("sdpd: error: "):])
     assert m, line
     step = int(m.group(1))
-    from sdpd.io import read_checkpoint_info, load_checkpoint
+    assert step <= 3 and "reduce dt" in line
+    from sdpd.io import load_checkpoint, read_checkpoint_info
     assert read_checkpoint_info(out / "checkpoint.h5")["step"] == step - 1  # the last good step
     good = load_checkpoint(out / "checkpoint.h5")
     assert kinetic_temperature(good.state) < 10 * 0.01  # not an exploded state
@@ -314,5 +322,22 @@ def test_cli_unstable_run_stops_with_the_message_and_keeps_a_good_checkpoint(tmp
     with gsd.hoomd.open(out / "trajectory.gsd") as f:
         assert int(f[-1].configuration.step) == step - 1  # the bad step is not in the trajectory
     log = (out / "run.log").read_text()
-    assert "stopped: step" in log
+    assert "stopped: step" in log and "the last good checkpoint is" in log
     assert json.loads((out / "run.json").read_text())["status"] == "unstable"
+
+
+def test_cli_blow_up_in_the_first_step_leaves_no_checkpoint(tmp_path, capsys):
+    """2D, eta = 10 at 10 x the viscous limit: the kinetic energy grows 12 x in the first step
+    (unguarded: kT 0.01, 0.12, 2.5, 59, ...): stopped at step 1, and no checkpoint is written."""
+    case = tmp_path / "case.toml"
+    case.write_text('seed = 3\nthreads = 1\n[system]\nlattice = "square"\nn = 10\n'
+                    '[model]\neta = 10.0\nkT = 0.01\n'
+                    '[integrator]\ndt = 0.125\nsteps = 1000\ndt_policy = "ignore"\n'
+                    "[output]\nthermo_period = 1\ntrajectory_period = 1\ncheckpoint_period = 1\n")
+    out = tmp_path / "out"
+    assert main(["run", str(case), "--out", str(out), "-q"]) == 1
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line.startswith("sdpd: error: step 1: kinetic energy grew ") and MESSAGE.match(line[13:]), line
+    assert "is 10 x the viscous limit" in line
+    assert not (out / "checkpoint.h5").exists()
+    assert "the last good checkpoint" not in (out / "run.log").read_text()

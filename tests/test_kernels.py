@@ -121,3 +121,17 @@ def test_bad_rc_raises(cls, rc):
 def test_bad_dim_raises(cls, dim):
     with pytest.raises(ValueError):
         cls(rc=1.0, dim=dim)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_positive_definite_dims_agree_with_the_fourier_transform(name):
+    """Kernel.positive_definite_dims against min_k W^(k)/W^(0) by quadrature: the Wendland
+    functions are non-negative to the quadrature's accuracy (|min| < 1e-6 of W^(0)), Lucy's kernel
+    and the B-splines have negative lobes in 2D and 3D (at least 1e-5 of W^(0))."""
+    from sdpd.experiments.pairing import fourier_minimum
+    for dim in (2, 3):
+        m = fourier_minimum(name, dim)
+        if dim in KERNELS[name].positive_definite_dims:
+            assert m > -1e-6, (name, dim, m)
+        else:
+            assert m < -1e-5, (name, dim, m)

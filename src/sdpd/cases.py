@@ -153,8 +153,8 @@ form = "energy"              # E = sum (m v^2/2 + U_i) conserved to round-off
 relation = "tait_thermal"
 cv = 100.0                   # C = 100 k_B per particle: temperature fluctuations ~10% per particle
 kappa = 200.0                # chi = kappa/(rho cv) = 2: the longest mode decays in L^2/(4 pi^2 chi) = 13
-T0 = 0.005                   # cold half; thermal speeds as in liquid3d or below (hotter SPH
-T_hot = 0.01                 # liquids at c0 = 10 pair up closer than the 0.05 Delta overlap guard)
+T0 = 0.005                   # cold half; thermal speeds as in liquid3d or below (at rc = 3 Delta
+T_hot = 0.01                 # hotter liquids pair: docs/io.md, "Pairing"; 0.2% paired here)
 profile_bins = 32
 
 [integrator]

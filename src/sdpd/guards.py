@@ -15,6 +15,9 @@ Every step, from one compiled parallel pass over the particles (:func:`scan_part
    whole spacing in one step;
 3. **acceleration**: max_i |a_i| dt^2 > ``max_kick`` Delta (default 1): one step's force alone
    moves a particle by a spacing (16 x past the force limit of the time-step check);
+   **kinetic energy**: the kinetic energy of the integrated particles grows by more than
+   ``max_energy_growth`` (default 10) in one step (above a floor of every particle moving
+   1e-3 Delta per step);
 4. **density range**: rho_i = m_i d_i outside ``eos.valid_range`` if the EOS declares one, else
    ``density_range`` x rho0 (default [0.2, 5]);
 5. **time step**: dt against the stability limits at the current state (sdpd.timestep), as
@@ -32,7 +35,9 @@ Every ``pair_period`` steps (default 100) and before every checkpoint, from the 
    a :class:`PairingWarning` is issued once, naming the kernel, rc/Delta and the remedy; the
    run goes on.  Kernels that are not positive definite (Lucy, the B-splines in 2D and 3D) let
    a kernel-summed-density liquid collapse into close pairs (Dehnen & Aly 2012, MNRAS 425,
-   1068); that is the model's behaviour, not a numerical blow-up.
+   1068), and at large supports every kernel lets warm particles pair (the pair repulsion near
+   r = 0 weakens as rc^-(D+2)); that is the model's behaviour, not a numerical blow-up
+   (docs/io.md, "Pairing", has the measured kernels and supports).
 
 The error message has the fixed form (``GuardError``)::
 
@@ -79,7 +84,7 @@ class PairingWarning(UserWarning):
 @nb.njit(cache=True, parallel=True)
 def _scan(x, v, f, f2, inv_m, rho, n_chunks):
     n = x.shape[0]
-    out = np.empty((n_chunks, 9))
+    out = np.empty((n_chunks, 11))
     size = (n + n_chunks - 1) // n_chunks
     has_f2 = f2.shape[0] == n
     has_rho = rho.shape[0] == n
@@ -87,6 +92,7 @@ def _scan(x, v, f, f2, inv_m, rho, n_chunks):
         bad = 0
         v2m, iv, a2m, ia = -1.0, -1, -1.0, -1
         rlo, ilo, rhi, ihi = np.inf, -1, -np.inf, -1
+        mv2, mass = 0.0, 0.0
         for i in range(c * size, min(n, (c + 1) * size)):
             for k in range(3):
                 if not (math.isfinite(x[i, k]) and math.isfinite(v[i, k]) and math.isfinite(f[i, k])):
@@ -102,6 +108,9 @@ def _scan(x, v, f, f2, inv_m, rho, n_chunks):
             a = (f0 * f0 + f1 * f1 + fz * fz) * inv_m[i] * inv_m[i]
             if a > a2m:
                 a2m, ia = a, i
+            if inv_m[i] > 0.0:
+                mv2 += s / inv_m[i]
+                mass += 1.0 / inv_m[i]
             if has_rho:
                 r = rho[i]
                 if not math.isfinite(r):
@@ -112,6 +121,7 @@ def _scan(x, v, f, f2, inv_m, rho, n_chunks):
                     rhi, ihi = r, i
         out[c, 0], out[c, 1], out[c, 2], out[c, 3], out[c, 4] = bad, v2m, iv, a2m, ia
         out[c, 5], out[c, 6], out[c, 7], out[c, 8] = rlo, ilo, rhi, ihi
+        out[c, 9], out[c, 10] = mv2, mass
     return out
 
 
@@ -119,11 +129,14 @@ def scan_particles(x, v, f, inv_m, f2=None, rho=None) -> dict:
     """One parallel pass over the particles: ``bad`` (number of non-finite entries of x, v, f and
     rho), ``v2max`` = max |v_i|^2 [length^2/time^2], ``a2max`` = max |f_i (+ f2_i)|^2 inv_m_i^2
     [length^2/time^4] (inv_m = 0 for particles that are not integrated), ``rho_min``,
-    ``rho_max`` [mass/length^D] (inf/-inf without ``rho``), and the index of each extreme."""
+    ``rho_max`` [mass/length^D] (inf/-inf without ``rho``), the index of each extreme, and
+    ``kinetic_energy`` = sum m_i |v_i|^2 / 2 [energy] and ``mass`` = sum m_i [mass] over the
+    integrated particles (m_i = 1/inv_m_i)."""
     empty2 = np.empty((0, 3))
     out = _scan(x, v, f, empty2 if f2 is None else f2, inv_m, np.empty(0) if rho is None else rho,
                 _CHUNKS)
-    res = {"bad": int(out[:, 0].sum())}
+    res = {"bad": int(out[:, 0].sum()), "kinetic_energy": 0.5 * float(out[:, 9].sum()),
+           "mass": float(out[:, 10].sum())}
     for name, col, pick in (("v2max", 1, np.argmax), ("a2max", 3, np.argmax),
                             ("rho_min", 5, np.argmin), ("rho_max", 7, np.argmax)):
         k = int(pick(out[:, col]))
@@ -176,6 +189,10 @@ class Guards:
         Largest |v| dt per step [Delta], default 1.
     max_kick : float
         Largest |a| dt^2 per step [Delta], default 1.
+    max_energy_growth : float
+        Largest growth factor of the kinetic energy of the integrated particles in one step,
+        default 10, checked above a floor of sum m (1e-3 Delta/dt)^2 / 2 (every particle moving
+        a thousandth of a spacing per step).
     density_range : (float, float) or None
         Allowed rho/rho0 when the EOS declares no ``valid_range``; default (0.2, 5).
     timestep : bool
@@ -196,11 +213,14 @@ class Guards:
         :class:`PairingWarning`.
     """
 
-    def __init__(self, max_displacement=1.0, max_kick=1.0, density_range=(0.2, 5.0),
+    def __init__(self, max_displacement=1.0, max_kick=1.0, max_energy_growth=10.0, density_range=(0.2, 5.0),
                  timestep: bool = True, stop_distance=1e-6, pair_distance=0.3,
                  paired_fraction=0.01, pair_period: int = 100, last_frame=None, report=None):
         self.max_displacement = _fraction(max_displacement or 0.0, "max_displacement")
         self.max_kick = _fraction(max_kick or 0.0, "max_kick")
+        self.max_energy_growth = _fraction(max_energy_growth or 0.0, "max_energy_growth")
+        if 0 < self.max_energy_growth <= 1:
+            raise ValueError(f"Guards: max_energy_growth must be > 1 (or 0 = off), got {max_energy_growth!r}")
         self.stop_distance = _fraction(stop_distance or 0.0, "stop_distance")
         self.pair_distance = _fraction(pair_distance, "pair_distance", lo_open=True)
         self.paired_fraction = _fraction(paired_fraction or 0.0, "paired_fraction")
@@ -221,6 +241,7 @@ class Guards:
         self.pairing = None      # (step, paired fraction, smallest pair distance) of the last check
         self.pairing_warning = None  # the warning's text once issued
         self._warned_dt = False
+        self._kinetic_energy = None  # at the last good step
 
     # ------------------------------------------------------------------ helpers
     def _tightest(self, sim):
@@ -286,6 +307,16 @@ class Guards:
         return np.argsort(values)[-k:][::-1]
 
     # ------------------------------------------------------------------ the checks
+    def begin(self, sim):
+        """Take the current state as the last good one (called by Simulation.run before its
+        first step): its kinetic energy and dt limits are the references of the next check."""
+        st = sim.state
+        s = scan_particles(st.x, st.v, sim.f, sim.inverse_masses, sim.f2)
+        if s["bad"] == 0:
+            self._kinetic_energy = s["kinetic_energy"]
+            self.last_limits = timestep_limits(sim.model, st, d=sim.density, vmax=math.sqrt(s["v2max"]),
+                                               amax=math.sqrt(s["a2max"]))
+
     def check(self, sim, full=False):
         """Raise :class:`GuardError` if the state after the current step is bad; ``full``: the
         pair-distance checks too, whatever the step (before a checkpoint)."""
@@ -313,6 +344,13 @@ class Guards:
             acc = np.sqrt((f ** 2).sum(1)) * sim.inverse_masses
             self._trip(sim, "acceleration", f"|a| dt^2 = {amax * dt * dt / delta:.3g} Delta per step, "
                        f"above the limit {self.max_kick:g} Delta,", st.id[self._largest(acc)])
+        ke, ke_prev = s["kinetic_energy"], self._kinetic_energy
+        floor = 0.5 * s["mass"] * (1e-3 * delta / dt) ** 2
+        if self.max_energy_growth and ke_prev is not None and ke > self.max_energy_growth * max(ke_prev, floor):
+            speed = np.sqrt((st.v ** 2).sum(1)) * (sim.inverse_masses > 0)
+            self._trip(sim, "kinetic energy", f"grew {ke / ke_prev:.3g} x in one step ({ke_prev:.4g} -> "
+                       f"{ke:.4g}), above the limit {self.max_energy_growth:g} x,",
+                       st.id[self._largest(speed)])
         bounds = self.density_bounds(sim) if rho is not None else None
         if bounds is not None and (s["rho_min"] < bounds[0] or s["rho_max"] > bounds[1]):
             lo, hi = bounds
@@ -334,6 +372,7 @@ class Guards:
         if full or sim.step % self.pair_period == 0:
             self.check_pairs(sim)
         self.last_limits = lim
+        self._kinetic_energy = ke
 
     def _non_finite(self, sim, rho):
         st = sim.state

@@ -162,6 +162,8 @@ class Simulation:
         if self._last_act != self.step:
             self._act(self._wants(self.step))
         t0, step0 = time.perf_counter(), self.step
+        if self.guards is not None:
+            self.guards.begin(self)
         try:
             self._run_steps(steps, progress)
         except ThermalDomainError as exc:  # a model's own domain check, during the step's forces

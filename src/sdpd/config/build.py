@@ -17,6 +17,7 @@ def build_guards(case: dict, last_frame=None, report=None):
     if not g["enabled"]:
         return None
     return Guards(max_displacement=g["max_displacement"], max_kick=g["max_kick"],
+                  max_energy_growth=g["max_energy_growth"],
                   density_range=tuple(g["density_range"]) if g["density"] else None,
                   timestep=g["timestep"], stop_distance=g["stop_distance"],
                   pair_distance=g["pair_distance"], paired_fraction=g["paired_fraction"],

@@ -169,6 +169,9 @@ SCHEMA = {
                                 "max |v| dt / Delta; 0 = off", "Delta", minimum=0),
         "max_kick": Key("float", 1.0, "stop when one step's force moves a particle more than this: "
                         "max |a| dt^2 / Delta; 0 = off", "Delta", minimum=0),
+        "max_energy_growth": Key("float", 10.0, "stop when the kinetic energy grows by more than "
+                                 "this factor in one step (above a floor of 1e-3 Delta/dt per "
+                                 "particle); 0 = off", minimum=0),
         "density": Key("bool", True, "stop when a density leaves the EOS's valid range, or "
                        "density_range when the EOS declares none"),
         "density_range": Key("floats", [0.2, 5.0], "allowed rho/rho0 [lo, hi] for an EOS without a "

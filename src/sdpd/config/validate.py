@@ -187,6 +187,9 @@ def _cross_checks(case, errors):
         errors.append(CaseError("thermal.T0: give the initial temperature (model.kT = 0 cannot set it)"))
     _physical_checks(case, errors, lat_dim)
     _flow_checks(case, errors)
+    if 0 < case["guards"]["max_energy_growth"] <= 1:
+        errors.append(CaseError(f"guards.max_energy_growth: expected a factor > 1 (or 0 = off), got "
+                                f"{case['guards']['max_energy_growth']!r}"))
     dr = case["guards"]["density_range"]
     if len(dr) != 2 or not 0 <= dr[0] < dr[1]:
         errors.append(CaseError(f"guards.density_range: expected [lo, hi] with 0 <= lo < hi, got {dr!r}"))

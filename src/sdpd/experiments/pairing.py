@@ -27,8 +27,8 @@ run exceeds ``PAIRED_THRESHOLD`` (1%).
 
 writes ``pairing.json`` (every run's series and g(r)), ``pairing.png`` (g(r) of the default
 liquid's kernel and of the LAMMPS-parameter liquid, Lucy rc = 3 Delta) and prints the table.
-The full study runs 96 runs of 10^4 steps (about an hour on two cores); ``--quick`` runs two
-kernels in 3D at rc = 3 Delta for 2,000 steps.
+The full study runs 96 runs of 10^4 steps (about an hour on two cores); ``--quick`` runs Lucy
+and Wendland C4 in 3D at rc = 2.5 and 3 Delta from the lattice for 2,000 steps.
 """
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ from ..setup import fluid_state, maxwell_boltzmann
 from ..simulation import Simulation, SimulationError
 from .common import format_table, new_figure, output_dir, save_figure, save_json
 
-__all__ = ["run", "run_one", "fourier_minimum", "paired_fraction", "pair_histogram",
+__all__ = ["run", "run_one", "fourier_minimum", "paired_fraction", "pair_histogram", "markdown_table", "merge",
            "PAIR_DISTANCE", "PAIRED_THRESHOLD", "RC_OVER_SPACING"]
 
 PAIR_DISTANCE = 0.3        # [Delta]: a particle with a neighbour this close is "paired"
@@ -184,7 +184,7 @@ def run(quick=False, out=None, say=print, dims=(3, 2), starts=("lattice", "liqui
     out = output_dir(out)
     if quick:
         dims, starts = (3,), ("lattice",)
-        kernels, rcs, steps = kernels or ("lucy", "wendland_c4"), rcs or (3.0,), steps or 2000
+        kernels, rcs, steps = kernels or ("lucy", "wendland_c4"), rcs or (2.5, 3.0), steps or 2000
     kernels = tuple(kernels or KERNELS)
     rcs = tuple(rcs or RC_OVER_SPACING)
     steps = int(steps or 10_000)
@@ -229,7 +229,48 @@ def table(data) -> str:
             + format_table(head, rows))
 
 
-def plot_gr(data, path, cases=(("lucy", 3.0), ("wendland_c4", 2.5), ("wendland_c4", 3.0))):
+def markdown_table(data, quantity="paired") -> str:
+    """The docs' tables by kernel, dimension and rc, lattice / liquid start: ``"paired"`` the
+    paired % (* = pairs), ``"g"`` the mean g(r) over r < 0.5 Delta (second half of the run)."""
+    runs = data["runs"]
+    rcs = sorted({r["rc"] for r in runs})
+    starts = [s for s in ("lattice", "liquid") if any(r["start"] == s for r in runs)]
+    lines = ["| kernel | D | min Ŵ/Ŵ(0) | " + " | ".join(f"rc = {rc:g}Δ" for rc in rcs) + " |",
+             "|---|---|---|" + "---|" * len(rcs)]
+    kernels = [k for k in KERNELS if any(r["kernel"] == k for r in runs)]
+    for dim in sorted({r["dim"] for r in runs}, reverse=True):
+        for k in kernels:
+            cells = []
+            for rc in rcs:
+                vals = []
+                for s in starts:
+                    hit = [r for r in runs if (r["dim"], r["kernel"], r["rc"], r["start"]) == (dim, k, rc, s)]
+                    if not hit:
+                        vals.append("–")
+                    elif quantity == "g":
+                        vals.append(f"{hit[0]['g_below_half']:.3f}")
+                    else:
+                        vals.append(f"{100 * hit[0]['paired_final']:.2f}" + ("*" if hit[0]["pairs"] else ""))
+                cells.append(" / ".join(vals))
+            fm = data["fourier_minimum"].get(f"{k}/{dim}D")
+            lines.append(f"| {k} | {dim} | {'≥ 0' if fm is not None and fm >= 0 else f'{fm:.2g}'} | "
+                         + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def merge(paths, out_path):
+    """One study file from the JSON files of partial runs (e.g. one per start, run in parallel)."""
+    import json
+    datas = [json.load(open(p)) for p in paths]
+    merged = {"parameters": datas[0]["parameters"], "fourier_minimum": {}, "runs": []}
+    for d in datas:
+        merged["fourier_minimum"].update(d["fourier_minimum"])
+        merged["runs"] += d["runs"]
+    save_json(out_path, merged)
+    return merged
+
+
+def plot_gr(data, path, cases=(("lucy", 3.0), ("wendland_c4", 2.5))):
     """g(r) at small r of the 3D runs of ``cases`` (kernel, rc), one curve per start."""
     fig, ax = new_figure()
     for r in data["runs"]:
