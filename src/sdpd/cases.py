@@ -85,7 +85,7 @@ name = "wendland_c4"         # the Lucy kernel at rc = 3 Delta pairs here too (d
 rc_over_spacing = 2.5        # ~20 neighbours in 2D
 
 [model]
-eta = 1.0                    # 2D shear viscosity [mass/time]; a = 2 eta, b = 0 (spec Sec. 5.1)
+eta = 1.0                    # 2D shear viscosity [mass/time]; a = 2 eta, b = 0 (docs/model.md)
 kT = 0.01
 
 [integrator]
@@ -135,7 +135,7 @@ spacing = 1.0
 rho0 = 1.0
 
 [eos]
-type = "tait"                # the liquid part of U(S, V) = Psi_Tait(V) + C T (spec Sec. 4.2)
+type = "tait"                # the liquid part of U(S, V) = Psi_Tait(V) + C T (docs/thermal.md)
 c0 = 10.0
 gamma = 7.0
 
@@ -158,7 +158,7 @@ T_hot = 0.01                 # hotter liquids pair: docs/io.md, "Pairing"; 0.2% 
 profile_bins = 32
 
 [integrator]
-dt = 0.01                    # limits: acoustic 0.025, thermal 0.0625 (spec Sec. 11.1)
+dt = 0.01                    # limits: acoustic 0.025, thermal 0.0625 (sdpd.timestep)
 steps = 2000
 
 [output]
@@ -167,10 +167,10 @@ thermo_period = 20
 trajectory_period = 200
 """
 
-# ---------------------------------------------------------------- flows (issue 5; docs/walls-and-flows.md)
+# ---------------------------------------------------------------- flows (docs/walls-and-flows.md)
 # Shared choices of the four 2D flow cases: square start with Delta = 1, rho0 = 1 (m = 1), Lucy
-# rc = 3 Delta, Tait c0 = 10 and eta = 5 (nu = 5).  Peak speeds ~0.45-0.5 give Ma = 0.05 (spec
-# Sec. 11.1 / review Sec. 11: Ma < 0.1 keeps the density within ~0.25% of rho0) and Re = V H/nu
+# rc = 3 Delta, Tait c0 = 10 and eta = 5 (nu = 5).  Peak speeds ~0.45-0.5 give Ma = 0.05 (review
+# Sec. 11: Ma < 0.1 keeps the density within ~0.25% of rho0) and Re = V H/nu
 # ~ 3 (laminar).  dt = 0.02 is 0.84 of the acoustic limit 0.25 Delta/(c0 + |v|max) = 0.0238 and
 # 0.8 of the viscous one 0.125 Delta^2/nu = 0.025.  kT = 0 (deterministic): the profiles are
 # compared with the analytic ones at the input eta, which holds while the square start slides in
@@ -202,7 +202,7 @@ dt = 0.02                    # acoustic limit 0.0238, viscous 0.025
 """
 
 _POISEUILLE2D = """\
-title = "2D Poiseuille channel (spec Sec. 13.6): H = 30 Delta between Morris no-slip walls, body force g = 0.02, v_max = g H^2/(8 nu) = 0.45"
+title = "2D Poiseuille channel: H = 30 Delta between Morris no-slip walls, body force g = 0.02, v_max = g H^2/(8 nu) = 0.45"
 """ + _FLOW_COMMON + """\
 steps = 7500                 # t = 150 = 8 tau, tau = H^2/(pi^2 nu) = 18.2 (slowest start-up mode)
 
@@ -255,7 +255,7 @@ trajectory_period = 500
 """
 
 _REVERSE_POISEUILLE2D = """\
-title = "2D reverse Poiseuille flow (spec Sec. 13.7): periodic box, +g below L_y/2 and -g above, no walls; peak g L_y^2/(32 nu) = 0.45"
+title = "2D reverse Poiseuille flow: periodic box, +g below L_y/2 and -g above, no walls; peak g L_y^2/(32 nu) = 0.45"
 """ + _FLOW_COMMON + """\
 steps = 2500                 # t = 50 = 6 tau, tau = (L_y/2)^2/(pi^2 nu) = 8.1
 
