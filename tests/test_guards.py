@@ -219,18 +219,28 @@ def test_nearest_partners_see_both_ends_of_every_pair():
 def test_scan_particles_finds_the_extremes_and_the_non_finite():
     rng = np.random.default_rng(5)
     n = 1000
-    x, v, f = rng.normal(size=(n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    v, f = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
     inv_m = rng.uniform(0.5, 2.0, n)
+    inv_m[:10] = 0.0  # frozen: no acceleration, not in the kinetic energy
+    mass = 1.0 / np.where(inv_m > 0, inv_m, 1.0)
     rho = rng.uniform(0.9, 1.1, n)
-    s = scan_particles(x, v, f, inv_m, rho=rho)
-    assert s["bad"] == 0
-    assert s["v2max"] == (v ** 2).sum(1).max() and s["i_v2max"] == int(np.argmax((v ** 2).sum(1)))
+    s = scan_particles(v, f, inv_m, mass, rho=rho)
+    assert s["finite"]
+    assert s["v2max"] == (v ** 2).sum(1).max()
     a2 = (f ** 2).sum(1) * inv_m ** 2
-    assert s["a2max"] == pytest.approx(a2.max(), rel=1e-15) and s["i_a2max"] == int(np.argmax(a2))
+    assert s["a2max"] == pytest.approx(a2.max(), rel=1e-15)
+    assert s["kinetic_energy"] == pytest.approx(0.5 * (mass * (v ** 2).sum(1))[10:].sum(), rel=1e-12)
+    assert s["mass"] == pytest.approx(mass[10:].sum(), rel=1e-12)
     assert s["rho_min"] == rho.min() and s["rho_max"] == rho.max()
-    v[17, 1] = np.nan
-    rho[3] = np.inf
-    assert scan_particles(x, v, f, inv_m, rho=rho)["bad"] == 2
+    for arr, where in ((v, (17, 1)), (f, (3, 0)), (rho, (5,))):
+        for bad in (np.nan, np.inf, -np.inf):
+            keep = arr[where]
+            arr[where] = bad
+            assert not scan_particles(v, f, inv_m, mass, rho=rho)["finite"]
+            arr[where] = keep
+    v[0, 0] = 1e200  # finite, but its square overflows: not "non-finite", an infinite speed
+    s = scan_particles(v, f, inv_m, mass, rho=rho)
+    assert s["finite"] and s["v2max"] == np.inf
 
 
 def test_healthy_runs_pass_every_guard_every_step():

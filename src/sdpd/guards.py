@@ -10,7 +10,8 @@ be switched off; docs/io.md lists them with their defaults and causes):
 
 Every step, from one compiled parallel pass over the particles (:func:`scan_particles`):
 
-1. **non-finite values** in positions, velocities, forces, densities (and every float extra);
+1. **non-finite values** in velocities, forces, densities (and every float extra; positions,
+   which finite velocities keep finite, at the pair checks);
 2. **speed**: max_i |v_i| dt > ``max_displacement`` Delta (default 1): a particle crossed a
    whole spacing in one step;
 3. **acceleration**: max_i |a_i| dt^2 > ``max_kick`` Delta (default 1): one step's force alone
@@ -23,7 +24,7 @@ Every step, from one compiled parallel pass over the particles (:func:`scan_part
 5. **time step**: dt against the stability limits at the current state (sdpd.timestep), as
    ``sim.dt_policy`` says ("refuse": stop, "warn": warn once, "ignore": skip).
 
-Every ``pair_period`` steps (default 100) and before every checkpoint, from the neighbour list
+Every ``pair_period`` steps (default 500) and before every checkpoint, from the neighbour list
 (:func:`nearest_partners2`; in cell-walk mode the list is built for the check and dropped):
 
 6. **stop distance**: a pair closer than ``stop_distance`` Delta (default 1e-6).  Only there
@@ -82,66 +83,55 @@ class PairingWarning(UserWarning):
 
 
 @nb.njit(cache=True, parallel=True)
-def _scan(x, v, f, f2, inv_m, rho, n_chunks):
-    n = x.shape[0]
-    out = np.empty((n_chunks, 11))
+def _scan(v, f, f2, inv_m, mass, rho, n_chunks):
+    """Per chunk: z (0 if every entry is finite, else NaN: x * 0 is 0 only for finite x),
+    max |v|^2, max |a|^2, sum m |v|^2 and sum m of the integrated particles, min and max rho.
+    Branch-free reductions, so the loop is as cheap as reading the arrays."""
+    n = v.shape[0]
+    out = np.empty((n_chunks, 7))
     size = (n + n_chunks - 1) // n_chunks
     has_f2 = f2.shape[0] == n
     has_rho = rho.shape[0] == n
     for c in nb.prange(n_chunks):
-        bad = 0
-        v2m, iv, a2m, ia = -1.0, -1, -1.0, -1
-        rlo, ilo, rhi, ihi = np.inf, -1, -np.inf, -1
-        mv2, mass = 0.0, 0.0
+        z, v2m, a2m, mv2, msum = 0.0, 0.0, 0.0, 0.0, 0.0
+        rlo, rhi = np.inf, -np.inf
         for i in range(c * size, min(n, (c + 1) * size)):
-            for k in range(3):
-                if not (math.isfinite(x[i, k]) and math.isfinite(v[i, k]) and math.isfinite(f[i, k])):
-                    bad += 1
-            s = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
-            if s > v2m:
-                v2m, iv = s, i
+            v0, v1, v2 = v[i, 0], v[i, 1], v[i, 2]
             f0, f1, fz = f[i, 0], f[i, 1], f[i, 2]
             if has_f2:
                 f0 += f2[i, 0]
                 f1 += f2[i, 1]
                 fz += f2[i, 2]
-            a = (f0 * f0 + f1 * f1 + fz * fz) * inv_m[i] * inv_m[i]
-            if a > a2m:
-                a2m, ia = a, i
-            if inv_m[i] > 0.0:
-                mv2 += s / inv_m[i]
-                mass += 1.0 / inv_m[i]
+            z += (v0 * 0.0 + v1 * 0.0 + v2 * 0.0) + (f0 * 0.0 + f1 * 0.0 + fz * 0.0)
+            s = v0 * v0 + v1 * v1 + v2 * v2
+            v2m = max(v2m, s)
+            w = inv_m[i]
+            a2m = max(a2m, (f0 * f0 + f1 * f1 + fz * fz) * w * w)
+            m = mass[i] if w > 0.0 else 0.0
+            mv2 += m * s
+            msum += m
             if has_rho:
                 r = rho[i]
-                if not math.isfinite(r):
-                    bad += 1
-                if r < rlo:
-                    rlo, ilo = r, i
-                if r > rhi:
-                    rhi, ihi = r, i
-        out[c, 0], out[c, 1], out[c, 2], out[c, 3], out[c, 4] = bad, v2m, iv, a2m, ia
-        out[c, 5], out[c, 6], out[c, 7], out[c, 8] = rlo, ilo, rhi, ihi
-        out[c, 9], out[c, 10] = mv2, mass
+                z += r * 0.0
+                rlo = min(rlo, r)
+                rhi = max(rhi, r)
+        out[c, 0], out[c, 1], out[c, 2], out[c, 3], out[c, 4], out[c, 5], out[c, 6] = \
+            z, v2m, a2m, mv2, msum, rlo, rhi
     return out
 
 
-def scan_particles(x, v, f, inv_m, f2=None, rho=None) -> dict:
-    """One parallel pass over the particles: ``bad`` (number of non-finite entries of x, v, f and
-    rho), ``v2max`` = max |v_i|^2 [length^2/time^2], ``a2max`` = max |f_i (+ f2_i)|^2 inv_m_i^2
+def scan_particles(v, f, inv_m, mass, f2=None, rho=None) -> dict:
+    """One parallel pass over the particles: ``finite`` (every entry of v, f (+ f2) and rho is
+    finite), ``v2max`` = max |v_i|^2 [length^2/time^2], ``a2max`` = max |f_i (+ f2_i)|^2 inv_m_i^2
     [length^2/time^4] (inv_m = 0 for particles that are not integrated), ``rho_min``,
-    ``rho_max`` [mass/length^D] (inf/-inf without ``rho``), the index of each extreme, and
-    ``kinetic_energy`` = sum m_i |v_i|^2 / 2 [energy] and ``mass`` = sum m_i [mass] over the
-    integrated particles (m_i = 1/inv_m_i)."""
-    empty2 = np.empty((0, 3))
-    out = _scan(x, v, f, empty2 if f2 is None else f2, inv_m, np.empty(0) if rho is None else rho,
-                _CHUNKS)
-    res = {"bad": int(out[:, 0].sum()), "kinetic_energy": 0.5 * float(out[:, 9].sum()),
-           "mass": float(out[:, 10].sum())}
-    for name, col, pick in (("v2max", 1, np.argmax), ("a2max", 3, np.argmax),
-                            ("rho_min", 5, np.argmin), ("rho_max", 7, np.argmax)):
-        k = int(pick(out[:, col]))
-        res[name], res["i_" + name] = float(out[k, col]), int(out[k, col + 1])
-    return res
+    ``rho_max`` [mass/length^D] (inf/-inf without ``rho``), ``kinetic_energy`` =
+    sum m_i |v_i|^2 / 2 [energy] and ``mass`` = sum m_i [mass] over the integrated particles."""
+    out = _scan(v, f, np.empty((0, 3)) if f2 is None else f2, inv_m, mass,
+                np.empty(0) if rho is None else rho, _CHUNKS)
+    return {"finite": bool(out[:, 0].sum() == 0.0), "v2max": float(out[:, 1].max()),
+            "a2max": float(out[:, 2].max()), "kinetic_energy": 0.5 * float(out[:, 3].sum()),
+            "mass": float(out[:, 4].sum()), "rho_min": float(out[:, 5].min()),
+            "rho_max": float(out[:, 6].max())}
 
 
 @nb.njit(cache=True)
@@ -205,7 +195,7 @@ class Guards:
         Warn (PairingWarning, once) when more than this fraction of the particles is paired,
         default 0.01; 0 never warns.  Only for models with an SPH kernel.
     pair_period : int
-        Steps between the pair-distance checks (stop distance, pairing), default 100.
+        Steps between the pair-distance checks (stop distance, pairing), default 500.
     last_frame : str or path, optional
         Write the offending state to this GSD file when a guard trips.
     report : callable, optional
@@ -215,7 +205,7 @@ class Guards:
 
     def __init__(self, max_displacement=1.0, max_kick=1.0, max_energy_growth=10.0, density_range=(0.2, 5.0),
                  timestep: bool = True, stop_distance=1e-6, pair_distance=0.3,
-                 paired_fraction=0.01, pair_period: int = 100, last_frame=None, report=None):
+                 paired_fraction=0.01, pair_period: int = 500, last_frame=None, report=None):
         self.max_displacement = _fraction(max_displacement or 0.0, "max_displacement")
         self.max_kick = _fraction(max_kick or 0.0, "max_kick")
         self.max_energy_growth = _fraction(max_energy_growth or 0.0, "max_energy_growth")
@@ -311,8 +301,8 @@ class Guards:
         """Take the current state as the last good one (called by Simulation.run before its
         first step): its kinetic energy and dt limits are the references of the next check."""
         st = sim.state
-        s = scan_particles(st.x, st.v, sim.f, sim.inverse_masses, sim.f2)
-        if s["bad"] == 0:
+        s = scan_particles(st.v, sim.f, sim.inverse_masses, st.mass, sim.f2)
+        if s["finite"]:
             self._kinetic_energy = s["kinetic_energy"]
             self.last_limits = timestep_limits(sim.model, st, d=sim.density, vmax=math.sqrt(s["v2max"]),
                                                amax=math.sqrt(s["a2max"]))
@@ -323,9 +313,9 @@ class Guards:
         st = sim.state
         d = sim.density
         rho = st.mass * d if d is not None and d.shape[0] == st.N else None
-        s = scan_particles(st.x, st.v, sim.f, sim.inverse_masses, sim.f2, rho)
+        s = scan_particles(st.v, sim.f, sim.inverse_masses, st.mass, sim.f2, rho)
         self._limits_now = None
-        if s["bad"]:
+        if not s["finite"]:
             self._non_finite(sim, rho)
         for name, a in st.extra.items():
             if a.dtype.kind == "f" and not np.isfinite(a).all():
@@ -415,9 +405,11 @@ class Guards:
 
     def check_pairs(self, sim):
         """The stop distance and the pairing measurement (see the module docstring)."""
+        st = sim.state
+        if not np.isfinite(st.x).all():  # (finite velocities keep them finite; checked here too)
+            self._trip(sim, "position", "is not finite", st.id[~np.isfinite(st.x).all(axis=1)])
         if not (self.stop_distance or self.paired_fraction):
             return
-        st = sim.state
         near2, _ = self._nearest(sim)
         delta = st.spacing
         if self.stop_distance and near2.min() < (self.stop_distance * delta) ** 2:

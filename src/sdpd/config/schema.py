@@ -185,7 +185,7 @@ SCHEMA = {
         "paired_fraction": Key("float", 0.01, "warn (run log, status lines) when more than this "
                                "fraction of the particles is paired (SPH kernels); 0 = never",
                                minimum=0, maximum=1),
-        "pair_period": Key("int", 100, "steps between the pair-distance checks (stop distance, "
+        "pair_period": Key("int", 500, "steps between the pair-distance checks (stop distance, "
                            "pairing); they also run before every checkpoint", minimum=1),
     },
     "output": {
