@@ -58,8 +58,8 @@ import warnings
 import numba as nb
 import numpy as np
 
+from .errors import SimulationError
 from .kernels import KERNELS
-from .simulation import SimulationError
 from .timestep import TimeStepWarning, timestep_limits
 
 __all__ = ["Guards", "GuardError", "PairingWarning", "scan_particles", "nearest_partners2"]
