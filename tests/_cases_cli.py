@@ -40,7 +40,16 @@ def thermo_columns(out):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
-def mean_and_error(values, n_blocks=5):
+#: blocks of a thermo series (the second half of the 3D liquid: 50 rows = 1,000 steps, so blocks
+#: of t = 2, twice Delta^2/nu, the velocity relaxation time at the particle scale)
+N_BLOCKS = 5
+#: the tolerance in block errors: the two-sided 99.9% quantile of Student's t with N_BLOCKS - 1
+#: degrees of freedom (8.61), since the error itself is estimated from N_BLOCKS block means; a
+#: correct run fails a check 1 time in 1,000 (4 errors would fail it 1.6 times in 100)
+T_QUANTILE = float(__import__("scipy.stats", fromlist=["t"]).t.ppf(0.9995, N_BLOCKS - 1))
+
+
+def mean_and_error(values, n_blocks=N_BLOCKS):
     """Block mean and its standard error (sdpd.analysis.block_average)."""
     mean, err, _ = block_average(values, n_blocks)
     return mean, err
@@ -52,7 +61,7 @@ def quarter_means(series):
     return mean_and_error(series[2 * q: 3 * q]), mean_and_error(series[3 * q:])
 
 
-def assert_no_drift(series, label, n_sigma=4.0):
+def assert_no_drift(series, label, n_sigma=T_QUANTILE):
     """The third and the fourth quarter of ``series`` agree within n_sigma combined block errors."""
     (a, ea), (b, eb) = quarter_means(series)
     assert abs(a - b) < n_sigma * np.hypot(ea, eb), f"{label} drifts: {a:.5g} +- {ea:.2g} -> {b:.5g} +- {eb:.2g}"
@@ -64,7 +73,7 @@ def relative_drift(series):
     return b / a - 1.0
 
 
-def assert_temperature(cols, kT, label, n_sigma=4.0):
+def assert_temperature(cols, kT, label, n_sigma=T_QUANTILE):
     """Mean kT over the second half within n_sigma block errors of the input."""
     kt = cols["kT"][len(cols["kT"]) // 2:]
     mean, err = mean_and_error(kt)

@@ -4,8 +4,9 @@ the real command line (the LAMMPS-parameter liquid beside it: test_lammps_case.p
 The default case must leave a healthy liquid: exit 0, no guard warning, no pairing, the input
 temperature, conserved momentum, the density spread without drift over the second half, and the
 pressure without the drift of a pairing liquid.  Tolerances: the block error of 5 blocks of the
-second half (10 thermo rows, 200 steps = t = 2, each; the velocity relaxation time
-Delta^2/nu = 1), 4 of them.  The pressure: from the simple-cubic start it rises to the
+second half (10 thermo rows, 200 steps = t = 2, twice the velocity relaxation time Delta^2/nu,
+each) times the 99.9% quantile of Student's t with 4 degrees of freedom, 8.61
+(_cases_cli.T_QUANTILE).  The pressure: from the simple-cubic start it rises to the
 liquid's (about 1.57, reached from an sc, an fcc and a melted start alike in 4,000 steps;
 docs/io.md, "Pairing") and still creeps up by about 1.5% between the third and the fourth
 quarter of the 2,000 steps, against 6.4% in the pairing LAMMPS-parameter liquid: the
