@@ -396,11 +396,14 @@ class Guards:
         kern = sim.model.kernel
         text = (f"two particles at one position ({r:.3g} apart, Delta = {sim.state.spacing:.3g}): "
                 f"the pair direction is lost to rounding")
-        if isinstance(kern, _SPH_KERNELS) and sim.state.dim not in kern.positive_definite_dims:
-            text += (f"; the {kern.name} kernel pairs in {sim.state.dim}D (see the pairing warning): "
-                     f"use a Wendland kernel or a smaller rc")
-        elif self.pairing is not None:
-            text += "; or " + self._cause(sim)
+        sph = isinstance(kern, _SPH_KERNELS)
+        if sph and (self.pairing_warning is not None or sim.state.dim not in kern.positive_definite_dims):
+            text += (f"; the liquid pairs with the {kern.name} kernel at rc = {kern.rc / sim.state.spacing:.3g} "
+                     f"Delta in {sim.state.dim}D (docs/io.md, \"Pairing\"): use a Wendland kernel at a "
+                     f"smaller rc")
+        elif self.last_limits is not None or self._limits_now is not None:
+            if self._tightest(sim)[2] > 1:  # thrown together by a too-large step
+                text += "; " + self._cause(sim)
         return text
 
     def check_pairs(self, sim):
