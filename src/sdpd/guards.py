@@ -296,6 +296,11 @@ class Guards:
     def _largest(values, k=10):
         return np.argsort(values)[-k:][::-1]
 
+    @staticmethod
+    def _speeds(st):
+        """|v_i| of every particle (for the ids of a message; the checks use the scan)."""
+        return np.sqrt((st.v ** 2).sum(1))
+
     # ------------------------------------------------------------------ the checks
     def begin(self, sim):
         """Take the current state as the last good one (called by Simulation.run before its
@@ -326,9 +331,8 @@ class Guards:
         lim = timestep_limits(sim.model, st, d=d, vmax=vmax, amax=amax)
         self._limits_now = lim
         if self.max_displacement and vmax * dt > self.max_displacement * delta:
-            speed = np.sqrt((st.v ** 2).sum(1))
             self._trip(sim, "speed", f"|v| dt = {vmax * dt / delta:.3g} Delta per step, above the limit "
-                       f"{self.max_displacement:g} Delta,", st.id[self._largest(speed)])
+                       f"{self.max_displacement:g} Delta,", st.id[self._largest(self._speeds(st))])
         if self.max_kick and amax * dt * dt > self.max_kick * delta:
             f = sim.f if sim.f2 is None else sim.f + sim.f2
             acc = np.sqrt((f ** 2).sum(1)) * sim.inverse_masses
@@ -337,7 +341,7 @@ class Guards:
         ke, ke_prev = s["kinetic_energy"], self._kinetic_energy
         floor = 0.5 * s["mass"] * (1e-3 * delta / dt) ** 2
         if self.max_energy_growth and ke_prev is not None and ke > self.max_energy_growth * max(ke_prev, floor):
-            speed = np.sqrt((st.v ** 2).sum(1)) * (sim.inverse_masses > 0)
+            speed = self._speeds(st) * (sim.inverse_masses > 0)
             self._trip(sim, "kinetic energy", f"grew {ke / ke_prev:.3g} x in one step ({ke_prev:.4g} -> "
                        f"{ke:.4g}), above the limit {self.max_energy_growth:g} x,",
                        st.id[self._largest(speed)])
@@ -376,8 +380,7 @@ class Guards:
             if bad.any():
                 cause = None
                 if name in ("force", "density") and np.isfinite(st.x).all():
-                    near = self._nearest(sim)[0]
-                    close = near[bad].min() if bad.any() else math.inf
+                    close = self._nearest(sim)[0][bad].min()
                     if self.stop_distance and close < (self.stop_distance * st.spacing) ** 2:
                         cause = self._coincidence_cause(sim, math.sqrt(close))
                 self._trip(sim, name, "is not finite", st.id[bad], cause)
