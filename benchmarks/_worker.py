@@ -60,7 +60,7 @@ def build(sdpd, dim, n, seed=1):
 def count_pairs_within(sim, rc, chunk=8192):
     """Number of distinct pairs with minimum-image distance < rc, from the Verlet half list.
 
-    The half list holds every pair within rc + skin once (sdpd.neighbors); the distances are
+    The half list holds every pair within rc + skin once (sdpd.engine.neighbors); the distances are
     recomputed at the current positions, in chunks of particles to keep memory small.
     """
     import numpy as np

@@ -61,7 +61,7 @@ def sdpd_worker(L, steps, repeats, neq, skin, seed=1, cell_walk=None):
             "cell_walk": sim.engine.cell_walk,
             "us_per_particle_step": statistics.median(per), "repeats_us": per,
             "builds_per_step": (builds - builds0) / (steps * repeats) if builds is not None else None,
-            "T": sdpd.observables.kinetic_temperature(sim.state)}
+            "T": sdpd.analysis.observables.kinetic_temperature(sim.state)}
 
 
 def run_sdpd(L, steps, repeats, neq, skin, threads, timeout, cell_walk=None):

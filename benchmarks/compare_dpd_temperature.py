@@ -37,7 +37,7 @@ T_EQ, T_RUN, BLOCKS = 5.0, 150.0, 20
 
 
 def _block(series):
-    from sdpd.analysis import block_average
+    from sdpd.analysis.measurements import block_average
     m, e, _ = block_average(series, BLOCKS)
     return m - 1.0, e
 
@@ -53,7 +53,7 @@ def sdpd_run(dt, lam, seed, distribution, L=10):
     T = []
     for _ in range(int(round(T_RUN / dt)) // 10):
         sim.run(10)
-        T.append(sdpd.observables.kinetic_temperature(sim.state))
+        T.append(sdpd.analysis.observables.kinetic_temperature(sim.state))
     return _block(T)
 
 

@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 
-from sdpd.analysis import block_average
+from sdpd.analysis.measurements import block_average
 
 #: the largest relative change of the mean pressure from the third to the fourth quarter of a
 #: healthy built-in liquid (test_default_case.py explains the value); a pairing liquid exceeds it
@@ -50,7 +50,7 @@ T_QUANTILE = float(__import__("scipy.stats", fromlist=["t"]).t.ppf(0.9995, N_BLO
 
 
 def mean_and_error(values, n_blocks=N_BLOCKS):
-    """Block mean and its standard error (sdpd.analysis.block_average)."""
+    """Block mean and its standard error (sdpd.analysis.measurements.block_average)."""
     mean, err, _ = block_average(values, n_blocks)
     return mean, err
 

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 import sdpd
-from sdpd.lees_edwards import LeesEdwards, shear_velocities
+from sdpd.boundaries.lees_edwards import LeesEdwards, shear_velocities
 
 
 def sheared_run(dim, steps=40):

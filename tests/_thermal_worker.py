@@ -9,8 +9,8 @@ import sys
 import numpy as np
 
 import sdpd
-from sdpd.analysis import block_average
-from sdpd.observables import kinetic_temperature
+from sdpd.analysis.measurements import block_average
+from sdpd.analysis.observables import kinetic_temperature
 
 SAMPLE = 5
 

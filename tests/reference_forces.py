@@ -8,8 +8,8 @@ Sec. 5.3.  All pairs are found by an explicit minimum-image double loop (``np.tr
 The only things taken from the package are the pair random numbers, which must be the same draws
 to compare forces to round-off (spec Sec. 5.3, 11.6):
 
-* key of the unordered pair at a step: ``sdpd.noise.pair_key(seed, step, id_i, id_j, 0)``;
-* three unit-variance numbers: ``sdpd.noise.normal3(key, dist)``;
+* key of the unordered pair at a step: ``sdpd.physics.noise.pair_key(seed, step, id_i, id_j, 0)``;
+* three unit-variance numbers: ``sdpd.physics.noise.normal3(key, dist)``;
 * vector construction (C): the particle with the lower global id receives +xi, the other -xi
   (xi is antisymmetric so that dp~_ji = -dp~_ij; spec Sec. 5.2);
 * matrix construction (A): the first triple is (W_xx, W_yy, W_xy sqrt 2) of the symmetric matrix
@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 
-from sdpd import eos as _eos
-from sdpd import noise as _noise
+from sdpd.physics import eos as _eos
+from sdpd.physics import noise as _noise
 
 # ----------------------------------------------------------------------------- kernels (spec Sec. 3)
 # name -> (h / rc, {D: N_D}); W = N_D / h^D f(s), s = r / h.

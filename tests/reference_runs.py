@@ -205,7 +205,7 @@ CASE_RUNS = {
 def _case(name, steps, overrides):
     import tomllib
 
-    from sdpd.cases import case_text
+    from sdpd.config.cases import case_text
     from sdpd.config import set_override, validate_case
     data = tomllib.loads(case_text(name))
     for item in [f"integrator.steps={steps}", "output.thermo_period=5", "output.trajectory_period=0",
@@ -281,7 +281,8 @@ def main(argv):
         os.makedirs(DATA, exist_ok=True)
         with open(HASHES, "w") as fh:
             json.dump({"cpu": cpu_signature(), "machine": platform.processor() or platform.machine(),
-                       "numba": numba.__version__, "numpy": np.__version__, "hashes": hashes}, fh, indent=1)
+                       "numba": numba.__version__, "numpy": np.__version__,
+                       "hashes": {k: [h] for k, h in hashes.items()}}, fh, indent=1)
             fh.write("\n")
         np.savez_compressed(STATES, **states)
         print(f"wrote {HASHES} and {STATES}")

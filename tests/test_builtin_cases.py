@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from sdpd.cases import CASES
+from sdpd.config.cases import CASES
 from sdpd.config import loads_case
 from _cases_cli import assert_momentum_conserved, assert_temperature, run_builtin, thermo_columns
 

@@ -1,5 +1,5 @@
 """Cell-walk pair passes (skin 0): the passes walk the cell grid instead of a stored neighbour list
-(sdpd.engine.templates.specialise_cell_walk, sdpd.neighbors.walk_candidates).  They visit the same
+(sdpd.engine.templates.specialise_cell_walk, sdpd.engine.neighbors.walk_candidates).  They visit the same
 pairs in the same order as the list passes, so every result must be the same bit for bit: forces,
 densities, the virial and the slab virial, over a run with a rebuild at every step."""
 import numpy as np
@@ -8,7 +8,7 @@ import pytest
 import sdpd
 from sdpd.experiments.common import random_fluid_state
 from sdpd.models import DPD, ManyBodyDPD
-from sdpd.neighbors import NeighborList
+from sdpd.engine.neighbors import NeighborList
 
 
 def _dpd_3d():

@@ -39,9 +39,9 @@ def isothermal_sim(lam=0.65, noise="vector", dim=3):
 
 
 def thermal_sim(form):
-    from sdpd.integrators import ThermalSplitting
+    from sdpd.integrators.schemes import ThermalSplitting
     from sdpd.models.thermal import ThermalSDPD
-    from sdpd.thermodynamics import TaitThermalParticle
+    from sdpd.physics.thermodynamics import TaitThermalParticle
     st = sdpd.fluid_state("square", 10, spacing=1.0, rho0=1.0, kT=0.5, seed=5)
     rel = TaitThermalParticle(sdpd.TaitEOS(rho0=1.0, c0=10.0), cv=20.0, T_ref=0.5)
     model = ThermalSDPD(sdpd.LucyKernel(rc=3.0, dim=2), rel, eta=1.0, kappa=1.0, form=form,
@@ -64,7 +64,7 @@ def dpd_sim(many_body):
 def sheared_sim(dim=2):
     # Lees-Edwards shear, hot and with a thin skin: rebuilds (offset drift and boundary crossings)
     # on both sides of the checkpoint; the offset delta(t) must continue from the saved time
-    from sdpd.lees_edwards import LeesEdwards, shear_velocities
+    from sdpd.boundaries.lees_edwards import LeesEdwards, shear_velocities
     if dim == 2:
         st = sdpd.fluid_state("square", (12, 14), spacing=1.0, rho0=1.0, kT=0.5, seed=3)
     else:
@@ -77,7 +77,7 @@ def sheared_sim(dim=2):
 
 
 def with_body_force(sim):
-    from sdpd.forcing import BodyForce
+    from sdpd.forces.body import BodyForce
     sim.add_force(BodyForce([0.1, 0.0, 0.0]))  # rebuilt from its to_dict() on load
     return sim
 
@@ -107,9 +107,9 @@ def test_restart_is_bit_identical(tmp_path, make):
     n = 12
     ref = make().run(2 * n)
     first = make().run(n)
-    path = first.save_checkpoint(tmp_path / "ck.h5")
+    path = sdpd.io.save_checkpoint(first, tmp_path / "ck.h5")
     builds_at_checkpoint = first.engine.nlist.n_builds
-    resumed = sdpd.Simulation.from_checkpoint(path)
+    resumed = sdpd.io.load_checkpoint(path)
     assert resumed.step == n and resumed.engine.nlist.n_builds == builds_at_checkpoint
     resumed.run(n)
     assert ref.engine.nlist.n_builds > builds_at_checkpoint  # rebuilds happened after the restart
@@ -156,7 +156,7 @@ def test_load_rejects_other_files_and_custom_eos_needs_the_model(tmp_path):
     model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=3.0, dim=3), sdpd.CustomEOS(tait_like),
                                 eta=1.0, kT=0.01)
     sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=0.01), seed=1).run(2)
-    sim.save_checkpoint(tmp_path / "c.h5")
+    sdpd.io.save_checkpoint(sim, tmp_path / "c.h5")
     with pytest.raises(CheckpointError, match="CustomEOS"):
         load_checkpoint(tmp_path / "c.h5")
     again = load_checkpoint(tmp_path / "c.h5", model=model)
@@ -180,7 +180,7 @@ def test_reopened_writers_drop_entries_past_the_checkpoint_and_append(tmp_path):
     ref = attach(isothermal_sim(), ref_dir).run(24)
     close(ref)
     sim = attach(isothermal_sim(), run_dir).run(12)
-    sim.save_checkpoint(run_dir / "ck.h5")
+    sdpd.io.save_checkpoint(sim, run_dir / "ck.h5")
     sim.run(6)  # the run goes on past the checkpoint, then "crashes"
     close(sim)
     resumed = load_checkpoint(run_dir / "ck.h5", reopen_operations=True)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.cases import CASES, DEFAULT_CASE
+from sdpd.config.cases import CASES, DEFAULT_CASE
 from sdpd.config import (SCHEMA, CaseError, build_simulation, case_to_toml, loads_case, schema_help,
                          set_override, validate_case)
 from _helpers import tiny_case

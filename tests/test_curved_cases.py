@@ -14,8 +14,8 @@ from sdpd.config import (ARRAY_TABLES, CaseError, build_simulation, case_to_toml
                          validate_case)
 from sdpd.io import read_state
 from sdpd.models.wall_sdpd import WallSDPD
-from sdpd.profiles import read_profile_csv
-from sdpd.wall_geometry import CurvedWalls, CylinderWall
+from sdpd.io.profiles import read_profile_csv
+from sdpd.boundaries.curved import CurvedWalls, CylinderWall
 
 # a small 2D Taylor-Couette cell: R1 = 3, R2 = 8 (box 30 >= 2 (R2 + 2 rc) = 28), rc = 3, ~200 fluid
 # particles; 20 steps build and run in a second or two after compilation

@@ -1,4 +1,4 @@
-"""Cylinder and sphere walls of frozen particles (sdpd.wall_geometry; spec Sec. 12): lattice cut,
+"""Cylinder and sphere walls of frozen particles (sdpd.boundaries.curved; spec Sec. 12): lattice cut,
 rigid motion, reflection, no crossing under noise, Taylor-Couette and pipe Poiseuille flow.
 
 Flow tests are in lattice units: Delta = 1, rho0 = 1, Lucy rc = 3 Delta, Tait c0 = 10, eta = 5
@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.forcing import BodyForce
+from sdpd.forces.body import BodyForce
 from sdpd.models.wall_sdpd import WallSDPD
-from sdpd.wall_geometry import (CurvedWalls, CylinderWall, SphereWall, pipe_state, taylor_couette_state,
+from sdpd.boundaries.curved import (CurvedWalls, CylinderWall, SphereWall, pipe_state, taylor_couette_state,
                                 taylor_couette_velocity)
-from sdpd.walls import WallForceLogger
+from sdpd.boundaries.walls import WallForceLogger
 
 ETA, C0, RC = 5.0, 10.0, 3.0
 

@@ -18,7 +18,7 @@ import os
 import subprocess
 
 
-from sdpd.cases import CASES, DEFAULT_CASE
+from sdpd.config.cases import CASES, DEFAULT_CASE
 from sdpd.config import loads_case
 from _cases_cli import (PRESSURE_DRIFT, assert_momentum_conserved, assert_no_drift, assert_temperature,
                         relative_drift, sdpd_cmd, thermo_columns)

@@ -24,9 +24,9 @@ Deterministic runs (no statistical error; the block errors are the slow drift of
 import numpy as np
 
 import sdpd
-from sdpd.flows import reverse_poiseuille_profile
-from sdpd.forcing import ReversePoiseuilleForce
-from sdpd.profiles import ProfileLogger
+from sdpd.analysis.reference_flows import reverse_poiseuille_profile
+from sdpd.forces.body import ReversePoiseuilleForce
+from sdpd.io.profiles import ProfileLogger
 
 ETA, G, LY, DT = 5.0, 0.045, 40, 0.02
 

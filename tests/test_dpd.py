@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.analysis import Recorder, block_average
+from sdpd.analysis.measurements import Recorder, block_average
 from sdpd.experiments.common import random_fluid_state
 from sdpd.models import DPD, DPDParameters, marsh_self_diffusion, marsh_viscosity
-from sdpd.transport import measure_self_diffusion, measure_shear_viscosity
+from sdpd.analysis.transport import measure_self_diffusion, measure_shear_viscosity
 from _helpers import pair_geometry
 
 
@@ -163,7 +163,7 @@ def mean_temperature(dt, lam, seeds, t_eq=5.0, t_run=150.0):
         T = []
         for _ in range(int(round(t_run / dt)) // 10):
             sim.run(10)
-            T.append(sdpd.observables.kinetic_temperature(sim.state))
+            T.append(sdpd.analysis.observables.kinetic_temperature(sim.state))
         m, e, _ = block_average(T, 20)
         means.append(m - 1.0)
         errs.append(e)
@@ -249,7 +249,7 @@ def test_ideal_gas_viscosity_matches_marsh():
     L = 8 (k = 0.785, k l = 0.42 with the mean free path l = D/v_th = 0.53): the finite k makes the
     kinetic stress visco-elastic (Maxwell model with relaxation rate 2 zeta/m = 3.77: decay rate
     [3.77 - sqrt(3.77^2 - 4 k^2 k_BT/m)]/2, i.e. nu_K 5% high); one transverse wave at U = 0.5
-    (superposed waves couple, see sdpd.transport); statistical error 0.019 = 6% (decay_fit_error).
+    (superposed waves couple, see sdpd.analysis.transport); statistical error 0.019 = 6% (decay_fit_error).
     Measured (this seed): nu = 0.342 +- 0.019, +7% against Marsh's 0.319.
     """
     st = random_fluid_state((8.0, 8.0, 8.0), 30.0, 1.0, seed=3)

@@ -9,7 +9,7 @@ import pytest
 
 import sdpd
 from sdpd.models.dpde import EnergyConservingDPD
-from sdpd.observables import kinetic_temperature
+from sdpd.analysis.observables import kinetic_temperature
 
 
 @pytest.fixture

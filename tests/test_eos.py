@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.eos import CustomEOS, IdealGasEOS, LinearEOS, TaitEOS
+from sdpd.physics.eos import CustomEOS, IdealGasEOS, LinearEOS, TaitEOS
 
 
 def _central(f, x, h):

@@ -16,7 +16,7 @@ Tolerances
   (transverse momentum relaxes at nu k^2: tau = 13 time units for the longest wave of the 2D
   box, far beyond any window), which in 2D carry a variance comparable to the rest: five
   seeds of the 2D Delta = 0.5 case scattered by 0.0017 against a quoted 0.0009.  Their missed
-  part is added analytically (:func:`sdpd.analysis.slow_mode_temperature_variance`; it adds
+  part is added analytically (:func:`sdpd.analysis.measurements.slow_mode_temperature_variance`; it adds
   0.0008 in 2D and 0.0002 in 3D in quadrature).  The run lengths follow from
   sigma^2 = 2 tau_int Var/n with Var = 2/(D (N-1)) per sample and tau_int measured beforehand
   (0.3, 0.06, 0.2, 0.05 time units for the four cases below): sigma ~ 0.1-0.14%.
@@ -48,9 +48,9 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.analysis import (Recorder, autocorrelation_time, block_average, class_temperatures,
+from sdpd.analysis.measurements import (Recorder, autocorrelation_time, block_average, class_temperatures,
                            slow_mode_temperature_variance, volume_classes)
-from sdpd.observables import kinetic_temperature
+from sdpd.analysis.observables import kinetic_temperature
 
 RHO0, ETA, C0, KT = 1.0, 1.0, 10.0, 0.01
 SAMPLE = 2          # record every SAMPLE steps

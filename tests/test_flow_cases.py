@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from sdpd import cli
-from sdpd.cases import FLOW_CASES, case_text
+from sdpd.config.cases import FLOW_CASES, case_text
 from sdpd.config import CaseError, build_simulation, case_to_toml, loads_case
-from sdpd.flow_cases import exact_velocity, scaled_case
-from sdpd.forcing import BodyForce, ReversePoiseuilleForce
+from sdpd.config.flows import exact_velocity, scaled_case
+from sdpd.forces.body import BodyForce, ReversePoiseuilleForce
 from sdpd.models.wall_sdpd import WallSDPD
-from sdpd.profiles import read_profile_csv
+from sdpd.io.profiles import read_profile_csv
 
 
 @pytest.mark.parametrize("name", FLOW_CASES)
@@ -104,7 +104,7 @@ def test_flow_table_errors_name_the_key():
 
 def test_default_case_is_unchanged_by_the_flow_tables():
     """The flow tables default to off: the default case builds the plain periodic simulation."""
-    from sdpd.cases import DEFAULT_CASE
+    from sdpd.config.cases import DEFAULT_CASE
     from sdpd.models import IsothermalSDPD
     case = loads_case(case_text("smoke"))
     assert case["walls"]["type"] == "none" and case["flow"]["body_force"] == 0.0

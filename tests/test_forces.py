@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.kernels import KERNELS
-from sdpd.noise import normal3, pair_key
+from sdpd.physics.kernels import KERNELS
+from sdpd.physics.noise import normal3, pair_key
 
 sys.path.insert(0, os.path.dirname(__file__))
 from reference_forces import kernel_WF, reference_forces  # noqa: E402

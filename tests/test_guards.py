@@ -15,7 +15,7 @@ from sdpd.config import CaseError, build_guards, loads_case
 from sdpd.guards import GuardError, Guards, PairingWarning, nearest_partners2, scan_particles
 from sdpd.models import DPD, EnergyConservingDPD, ThermalDomainError
 from sdpd.models.mdpd import ManyBodyDPD
-from sdpd.observables import kinetic_temperature
+from sdpd.analysis.observables import kinetic_temperature
 
 # the documented form (docs/io.md, sdpd.guards): step S: <quantity> <what> for particle ids [...];
 # likely cause: ...
@@ -202,7 +202,7 @@ def test_a_wendland_liquid_does_not_pair():
 def test_nearest_partners_see_both_ends_of_every_pair():
     rng = np.random.default_rng(4)
     st = sdpd.State(sdpd.Box([6.0, 6.0, 6.0]), rng.uniform(0, 6, (300, 3)))
-    nl = sdpd.neighbors.NeighborList(1.5, 0.0)
+    nl = sdpd.engine.neighbors.NeighborList(1.5, 0.0)
     perm = nl.sort_permutation(st.box, st.x)
     x = st.x[perm]
     nl.build(st.box, x)
@@ -269,7 +269,7 @@ def test_timestep_guard_follows_the_dt_policy():
     sim.dt_policy = "warn"
     sim.guards = Guards(max_displacement=0, max_kick=0, max_energy_growth=0, stop_distance=0,
                         density_range=None)
-    with pytest.warns(sdpd.timestep.TimeStepWarning, match="viscous"):
+    with pytest.warns(sdpd.integrators.timestep.TimeStepWarning, match="viscous"):
         sim.run(1)
     sim.dt_policy = "refuse"
     with pytest.raises(GuardError, match=r"^step 2: viscous time step limit .* exceeded by dt"):

@@ -6,7 +6,7 @@ import pytest
 from scipy.integrate import quad
 
 import sdpd
-from sdpd.kernels import KERNELS
+from sdpd.physics.kernels import KERNELS
 
 ALL = sorted(KERNELS)  # lucy, cubic, quintic, wendland_c2/c4/c6
 DIMS = (2, 3)

@@ -2,7 +2,7 @@
 parameters of LAMMPS's sdpd/taitwater/isothermal example (Lucy kernel, rc = 3 Delta), which pairs.
 (A file of its own, so that the two 3D liquids run on the two test processes side by side.)
 """
-from sdpd.cases import CASES
+from sdpd.config.cases import CASES
 from sdpd.config import loads_case
 from _cases_cli import PRESSURE_DRIFT, assert_temperature, relative_drift, run_builtin, thermo_columns
 

@@ -10,7 +10,7 @@ import pytest
 
 import sdpd
 from sdpd.engine import PairEngine
-from sdpd.lees_edwards import LeesEdwards, LeesEdwardsNeighborList, shear_stress, shear_velocities
+from sdpd.boundaries.lees_edwards import LeesEdwards, LeesEdwardsNeighborList, shear_stress, shear_velocities
 
 
 def _model(D, rc=3.0, kT=0.0, eta=1.0):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.neighbors import NeighborList, brute_force_pairs
+from sdpd.engine.neighbors import NeighborList, brute_force_pairs
 
 
 def _set(i, j, ids=None):
@@ -128,7 +128,7 @@ def test_rebuild_criterion_two_largest_displacements():
 def test_two_largest_in_one_chunk_and_across_chunks():
     """The displacement reduction keeps the top two of each chunk: the two largest are found
     whether they sit in the same chunk or not."""
-    from sdpd.neighbors import _two_largest_displacements2
+    from sdpd.engine.neighbors import _two_largest_displacements2
     box = sdpd.Box([10.0, 10.0, 10.0])
     x0 = np.full((1000, 3), 5.0)
     for a, b in ((3, 4), (3, 900), (999, 0)):
@@ -199,11 +199,11 @@ def test_engine_list_never_misses_a_pair_during_a_run(dim):
 
 
 def test_vector_distance_test_equals_scalar_test():
-    """sdpd.cell_walk.distance_hits (LANES candidates per vector test, left-packed store) writes
+    """sdpd.engine.cell_walk.distance_hits (LANES candidates per vector test, left-packed store) writes
     exactly the candidates the scalar test keeps, in order, for every count of valid lanes,
     including pairs placed within one rounding of the radius."""
     import numba as nb
-    from sdpd.cell_walk import LANES, distance_hits, positions_by_axis
+    from sdpd.engine.cell_walk import LANES, distance_hits, positions_by_axis
 
     @nb.njit
     def run(xs, starts, ns, xi, r2, out):
@@ -252,14 +252,14 @@ def test_sort_and_build_equals_sort_permute_build():
         assert np.array_equal(nl.slab_start, ref.slab_start)
         assert np.array_equal(nl.x_build64, xs)
         assert np.array_equal(nl.start, ref.start) and np.array_equal(nl.neighbors, ref.neighbors)
-    cells = sdpd.neighbors._cell_coords(xs, box.L, nl.nc)  # the cells of the sorted positions
+    cells = sdpd.engine.neighbors._cell_coords(xs, box.L, nl.nc)  # the cells of the sorted positions
     assert np.array_equal(nl.grid[3], cells)
 
 
 def test_counting_sort_is_the_stable_sort():
     """neighbors._counting_sort_starts returns the stable order of the keys and each key's
     first position (the cell starts of the sorted particles)."""
-    from sdpd.neighbors import _counting_sort_starts
+    from sdpd.engine.neighbors import _counting_sort_starts
     rng = np.random.default_rng(11)
     for n, nkeys in ((50_000, 3000), (20_000, 40_000), (9000, 1), (3, 7)):
         keys = rng.integers(0, nkeys, n).astype(np.int64)

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from sdpd.noise import NOISE_DISTRIBUTIONS, normal3, pair_key, pair_sign, sample_pair_numbers
+from sdpd.physics.noise import NOISE_DISTRIBUTIONS, normal3, pair_key, pair_sign, sample_pair_numbers
 
 DISTS = sorted(NOISE_DISTRIBUTIONS)
 MU4 = {"uniform": 9.0 / 5.0, "gaussian": 3.0}
@@ -101,7 +101,7 @@ def test_subkey_triples_are_independent(dist):
     """More than three numbers per pair (the 3D matrix construction (A) draws six) come from
     normal3(key) and normal3(subkey(key, n)).  All cross-correlations vanish and no number of one
     triple repeats a number of another (a Gaussian triple hashes key and key ^ GOLD internally)."""
-    from sdpd.noise import subkey
+    from sdpd.physics.noise import subkey
     i, j = _pairs(30000)
     d = NOISE_DISTRIBUTIONS[dist]
     t = np.empty((3, len(i), 3))

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.flows import couette_profile, poiseuille_profile, poiseuille_transient, reverse_poiseuille_profile
-from sdpd.forcing import BodyForce, ReversePoiseuilleForce
+from sdpd.analysis.reference_flows import couette_profile, poiseuille_profile, poiseuille_transient, reverse_poiseuille_profile
+from sdpd.forces.body import BodyForce, ReversePoiseuilleForce
 from sdpd.models.wall_sdpd import WallSDPD
-from sdpd.walls import FLUID, WallForceLogger, channel_state
+from sdpd.boundaries.walls import FLUID, WallForceLogger, channel_state
 
 H, NU, VMAX = 1.0, 1.0, 0.01
 

@@ -1,9 +1,9 @@
-"""Slab profiles with block-average errors (sdpd.profiles)."""
+"""Slab profiles with block-average errors (sdpd.io.profiles)."""
 import numpy as np
 import pytest
 
 import sdpd
-from sdpd.profiles import ProfileLogger, read_profile_csv
+from sdpd.io.profiles import ProfileLogger, read_profile_csv
 
 
 class _FakeSim:
@@ -47,7 +47,7 @@ def test_profile_validation():
 
 
 def test_resolution_orders():
-    from sdpd.resolution import observed_orders, resolution_study
+    from sdpd.analysis.resolution import observed_orders, resolution_study
     rep = resolution_study(lambda h: 1.0 + 3.0 * h ** 2, [0.1, 0.05, 0.025], reference=1.0)
     assert np.allclose(rep["orders"], 2.0, rtol=1e-2)
     rep = resolution_study(lambda h: np.array([1.0, 2.0]) + h ** 3, [0.2, 0.1, 0.05])

@@ -5,7 +5,9 @@ templated passes, the subpackage layout); the rebuild must not change a single b
 fastmath code may round differently on another CPU (vector width, FMA), so the digest is
 compared only on the CPU that recorded it; elsewhere every float array is compared with the
 recorded one to a relative 1e-9 (30 steps of a chaotic system amplify a last-bit difference to
-far less), so the test still fails on any real change of the physics.
+far less), so the test still fails on any real change of the physics.  A run may have more than
+one recorded digest where numba's compiled and cached forms of a pass differ in the last bit
+(the file's "note" says which and why).
 """
 import json
 
@@ -28,7 +30,7 @@ def states():
 def test_final_state_is_the_recorded_one(key, states):
     arrays = ref.run(key)
     if ref.cpu_signature() == RECORD["cpu"]:
-        assert ref.digest(arrays) == RECORD["hashes"][key]
+        assert ref.digest(arrays) in RECORD["hashes"][key]
     else:
         floats = {k: a for k, a in arrays.items() if not k.startswith("file_") and a.dtype.kind == "f"}
         assert floats, key

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.observables import kinetic_temperature
-from sdpd.timestep import TimeStepWarning, check_timestep, timestep_limits
+from sdpd.analysis.observables import kinetic_temperature
+from sdpd.integrators.timestep import TimeStepWarning, check_timestep, timestep_limits
 
 SITES = {"square": 1, "hexagonal": 2, "sc": 1, "fcc": 4}
 DIM = {"square": 2, "hexagonal": 2, "sc": 3, "fcc": 3}

@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.flows import couette_profile
-from sdpd.lees_edwards import LeesEdwards, shear_velocities
+from sdpd.analysis.reference_flows import couette_profile
+from sdpd.boundaries.lees_edwards import LeesEdwards, shear_velocities
 from sdpd.models.wall_sdpd import WallSDPD
-from sdpd.profiles import ProfileLogger
-from sdpd.walls import FLUID, WallForceLogger, channel_state
+from sdpd.io.profiles import ProfileLogger
+from sdpd.boundaries.walls import FLUID, WallForceLogger, channel_state
 
 
 def _pair_sim(y0, y1, dx=0.5, L=6.0):

@@ -12,7 +12,7 @@ the mode at exactly the discrete rate
 
     s_lat = (a/m) < sum_j F_ij/(d_i d_j) (1 - cos(k_vec . r_ij)) >_i
 
-(:func:`sdpd.analysis.linear_friction_rate`).  s_lat/s0 - 1 has two parts:
+(:func:`sdpd.analysis.measurements.linear_friction_rate`).  s_lat/s0 - 1 has two parts:
   * kernel mollification, -O((|k| rc)^2): it vanishes as Delta -> 0 at fixed rc/Delta;
   * the density-summation offset: on a lattice d_i Delta^2 = 1.0029 (Lucy, rc = 3 Delta), so the
     1/(d_i d_j) factor lowers the friction by 0.58% at every resolution (a floor at fixed
@@ -33,7 +33,7 @@ import math
 import pytest
 
 import sdpd
-from sdpd.analysis import (Recorder, fit_decay_rate, linear_friction_rate, taylor_green_amplitude,
+from sdpd.analysis.measurements import (Recorder, fit_decay_rate, linear_friction_rate, taylor_green_amplitude,
                            taylor_green_velocity, wavenumber)
 
 L = 1.0

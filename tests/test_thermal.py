@@ -12,7 +12,7 @@ import pytest
 
 import sdpd
 from sdpd.models.thermal import ThermalDomainError
-from sdpd.neighbors import brute_force_pairs
+from sdpd.engine.neighbors import brute_force_pairs
 
 
 @pytest.fixture
@@ -292,8 +292,8 @@ def test_large_particle_limit_equipartition(one_thread):
     O(k_B/C)); T_kin equals the particles' temperature.  Error of the T_kin mean: block average
     over 20 blocks (~0.3% for 400 particles over 150 time units, tau_int ~ 0.3); tolerance 4 sigma
     plus the O(dt) velocity-Verlet bias (< 0.2% at dt = 0.01, issue 2's equipartition test)."""
-    from sdpd.analysis import block_average
-    from sdpd.observables import kinetic_temperature
+    from sdpd.analysis.measurements import block_average
+    from sdpd.analysis.observables import kinetic_temperature
     kT = 0.01
     for noise in ("vector", "review"):
         st = sdpd.fluid_state("square", 20, spacing=1.0, rho0=1.0, kT=kT, seed=2)
@@ -318,8 +318,8 @@ def test_large_particle_limit_equipartition(one_thread):
 def test_large_particle_limit_viscosity(one_thread):
     """The shear-wave viscosity measurement of issue 2 (tests/test_viscosity.py, 2D) with the
     thermal model at C = 1e4 k_B gives the input viscosity within 5% and the discrete operator's
-    rate within 0.5% + 4 sigma (sigma from sdpd.analysis.decay_fit_error)."""
-    from sdpd.analysis import (Recorder, decay_fit_error, linear_friction_rate, shear_wave_velocity,
+    rate within 0.5% + 4 sigma (sigma from sdpd.analysis.measurements.decay_fit_error)."""
+    from sdpd.analysis.measurements import (Recorder, decay_fit_error, linear_friction_rate, shear_wave_velocity,
                                transverse_current, viscosity_from_current, wavenumber)
     eta, kT, U, dt = 2.0, 1e-5, 0.1, 0.02
     st = sdpd.fluid_state("square", (32, 64), spacing=1.0, rho0=1.0, kT=kT, seed=5)
@@ -350,7 +350,7 @@ def test_heat_flux_and_temperature_profile(one_thread):
     """T = T0 + A sin(k x) on a resting 2D lattice: the conduction flux projected on 2 cos(k x)
     is -kappa A k (Fourier's law) up to the kernel mollification at k rc (the same ~1.5% as the
     decay test); the profile recovers the imposed sine; a uniform T gives no flux."""
-    from sdpd.thermal_observables import heat_flux, temperature_profile
+    from sdpd.analysis.thermal import heat_flux, temperature_profile
     kappa, A = 0.7, 0.1
     st = sdpd.fluid_state("square", (40, 10), spacing=1.0, rho0=1.0)
     rel = sdpd.TaitThermalParticle(sdpd.TaitEOS(rho0=1.0, c0=1.0), cv=1.0)

@@ -4,7 +4,7 @@ import warnings
 import numpy as np
 import pytest
 
-from sdpd.units import K_B, UnitSystem, UnitsWarning, flow_report, si_case
+from sdpd.config.units import K_B, UnitSystem, UnitsWarning, flow_report, si_case
 
 
 def test_si_case_round_trip():

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 import sdpd
-from sdpd.forcing import BodyForce
+from sdpd.forces.body import BodyForce
 from sdpd.models.wall_sdpd import WallSDPD
-from sdpd.walls import FLUID, WALL_HI, WALL_LO, Channel, WallForceLogger, channel_state
+from sdpd.boundaries.walls import FLUID, WALL_HI, WALL_LO, Channel, WallForceLogger, channel_state
 
 
 def _sim(kT=0.0, U=0.0, nfl=10):

@@ -13,15 +13,15 @@ Layers, from the bottom up (no module imports from a layer above it):
 """
 __version__ = "0.1.0"
 
-from .kernels import (CubicSplineKernel, Kernel, LucyKernel, QuinticSplineKernel,  # noqa: E402
+from .physics.kernels import (CubicSplineKernel, Kernel, LucyKernel, QuinticSplineKernel,  # noqa: E402
                       WendlandC2Kernel, WendlandC4Kernel, WendlandC6Kernel)
-from .eos import CustomEOS, IdealGasEOS, LinearEOS, TaitEOS  # noqa: E402
+from .physics.eos import CustomEOS, IdealGasEOS, LinearEOS, TaitEOS  # noqa: E402
 from .state import Box, State  # noqa: E402
-from .setup import fluid_state, lattice, maxwell_boltzmann  # noqa: E402
-from .thermodynamics import IdealGasParticle, TaitThermalParticle, VanDerWaalsParticle  # noqa: E402
+from .builders.lattice import fluid_state, lattice, maxwell_boltzmann  # noqa: E402
+from .physics.thermodynamics import IdealGasParticle, TaitThermalParticle, VanDerWaalsParticle  # noqa: E402
 from .models import IsothermalSDPD, PairModel, ThermalSDPD, viscous_coefficients  # noqa: E402
-from .integrators import ThermalSplitting, VelocityVerlet  # noqa: E402
-from .timestep import TimeStepError, check_timestep, timestep_limits  # noqa: E402
+from .integrators.schemes import ThermalSplitting, VelocityVerlet  # noqa: E402
+from .integrators.timestep import TimeStepError, check_timestep, timestep_limits  # noqa: E402
 from .simulation import Simulation, SimulationError  # noqa: E402
 
 __all__ = [

@@ -21,7 +21,7 @@ Every step, from one compiled parallel pass over the particles (:func:`scan_part
    1e-3 Delta per step);
 4. **density range**: rho_i = m_i d_i outside ``eos.valid_range`` if the EOS declares one, else
    ``density_range`` x rho0 (default [0.2, 5]);
-5. **time step**: dt against the stability limits at the current state (sdpd.timestep), as
+5. **time step**: dt against the stability limits at the current state (sdpd.integrators.timestep), as
    ``sim.dt_policy`` says ("refuse": stop, "warn": warn once, "ignore": skip).
 
 Every ``pair_period`` steps (default 500) and before every checkpoint, from the neighbour list
@@ -59,8 +59,8 @@ import numba as nb
 import numpy as np
 
 from .errors import SimulationError
-from .kernels import KERNELS
-from .timestep import TimeStepWarning, timestep_limits
+from .physics.kernels import KERNELS
+from .integrators.timestep import TimeStepWarning, timestep_limits
 
 __all__ = ["Guards", "GuardError", "PairingWarning", "scan_particles", "nearest_partners2"]
 

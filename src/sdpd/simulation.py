@@ -18,13 +18,13 @@ import time
 import numpy as np
 
 from .engine import PairEngine
-from .integrators import VelocityVerlet
+from .integrators.schemes import VelocityVerlet
 from .errors import SimulationError
 from .models.base import PairModel
 from .models.thermal import ThermalDomainError
-from .observables import density_stats, kinetic_temperature, pressure_tensor
+from .analysis.observables import density_stats, kinetic_temperature, pressure_tensor
 from .state import State, all_finite
-from .timestep import check_timestep, timestep_limits
+from .integrators.timestep import check_timestep, timestep_limits
 
 __all__ = ["Simulation", "SimulationError"]
 
@@ -41,13 +41,13 @@ class Simulation:
         Verlet skin [length], default 0.05 rc.
     dt_policy : {"refuse", "warn", "ignore"}
         What to do when dt exceeds the spec Sec. 11.1 limits.
-    lees_edwards : sdpd.lees_edwards.LeesEdwards, optional
+    lees_edwards : sdpd.boundaries.lees_edwards.LeesEdwards, optional
         Sheared periodic y boundary (spec Sec. 12); inert at shear rate 0.
     cell_walk : bool, optional
         Pair passes that walk the cell grid instead of a stored neighbour list (the same
         result bit for bit); default: when the skin is 0 (:class:`sdpd.engine.PairEngine`).
 
-    Hooks (spec Sec. 12; :mod:`sdpd.walls`, :mod:`sdpd.forcing`):
+    Hooks (spec Sec. 12; :mod:`sdpd.boundaries.walls`, :mod:`sdpd.forces.body`):
 
     * ``frozen_types`` (set with :meth:`set_frozen_types`): particles of these types get
       1/m = 0 in the integrator, so they keep their velocity (a wall's set velocity) and drift
@@ -197,19 +197,6 @@ class Simulation:
             self._act(ops)
             if progress is not None:
                 progress(self)
-
-    # ------------------------------------------------------------------ checkpoints
-    def save_checkpoint(self, path, meta=None):
-        """Write a bit-exact checkpoint (HDF5, atomic); see :func:`sdpd.io.save_checkpoint`."""
-        from .io.checkpoint import save_checkpoint
-        return save_checkpoint(self, path, meta=meta)
-
-    @classmethod
-    def from_checkpoint(cls, path, model=None, integrator=None, reopen_operations=False):
-        """The Simulation saved in ``path``; see :func:`sdpd.io.load_checkpoint`."""
-        from .io.checkpoint import load_checkpoint
-        return load_checkpoint(path, model=model, integrator=integrator,
-                               reopen_operations=reopen_operations)
 
     def _check_finite(self):
         bad = ~np.isfinite(self.state.v).all(axis=1) | ~np.isfinite(self.f).all(axis=1)

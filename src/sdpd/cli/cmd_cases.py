@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ..cases import CASES, DEFAULT_CASE, case_summary, case_text
+from ..config.cases import CASES, DEFAULT_CASE, case_summary, case_text
 from .common import UserError
 
 

@@ -15,7 +15,7 @@ def add_parser(sub):
 
 
 def command(args):
-    from ..plotting import plot_outdir
+    from ..io.plots import plot_outdir
     if not os.path.isdir(args.outdir):
         raise UserError(f"{args.outdir}: no such output folder")
     written = plot_outdir(args.outdir)

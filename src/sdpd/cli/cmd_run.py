@@ -7,7 +7,7 @@ import os
 import sys
 
 from .. import __version__
-from ..cases import CASES, DEFAULT_CASE
+from ..config.cases import CASES, DEFAULT_CASE
 from ..config import case_to_toml, schema_help, set_override, to_plain, validate_case
 from .common import OUTPUTS, UserError, check_out, resolve_case, set_threads
 from .runner import run_case
@@ -125,7 +125,7 @@ def command(args):
         extra = f"; mean kT over the second half {mean:.5g}" if mean is not None else ""
         pressure = f"; P = {ft['P_total']:.5g}" if "P_total" in ft else ""
         print(f"final kT = {ft['kT']:.5g} (target {kT:g}){extra}{pressure}")
-        from ..flow_cases import has_flow
+        from ..config.flows import has_flow
         if case.get("walls", {}).get("type") == "curved":
             print("  (kT includes the mean flow; the flow profile is in radial_profile.csv)")
         elif "walls" in case and has_flow(case):

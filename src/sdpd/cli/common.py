@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import os
 
-from ..cases import CASES, DEFAULT_CASE
+from ..config.cases import CASES, DEFAULT_CASE
 from ..config import CaseError, set_override, validate_case
 
 __all__ = ["OUTPUTS", "UserError", "load_raw", "resolve_case", "set_threads", "check_out", "prepare_out"]

@@ -71,7 +71,7 @@ class Progress:
     def _values(self):
         row = self.logger.last if self.logger is not None else None
         if row is None:
-            from ..observables import kinetic_temperature
+            from ..analysis.observables import kinetic_temperature
             out = {"T": kinetic_temperature(self.sim.state)}
         else:
             out = {"T": row["kT"]}

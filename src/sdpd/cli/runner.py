@@ -220,7 +220,7 @@ def _load_restart(case, path):
     if not info["drift_hooks"] or case.get("walls", {}).get("type", "none") == "none":
         return load_checkpoint(path)
     from ..config import build_simulation
-    from ..lees_edwards import LeesEdwards
+    from ..boundaries.lees_edwards import LeesEdwards
     built = build_simulation(case)
     hooks = [h for h in built.drift_hooks if not isinstance(h, LeesEdwards)]
     sim = load_checkpoint(path, model=built.model, drift_hooks=hooks,
@@ -256,9 +256,9 @@ def _flow_operations(case, sim, out, restart):
     """The profile, wall-force and (curved walls) wall-torque loggers of a case's [profile] /
     [walls] tables (issue 5)."""
     from ..config.curved import radial_profile_logger
-    from ..flow_cases import profile_logger
-    from ..wall_geometry import WallTorqueLogger
-    from ..walls import WallForceLogger
+    from ..config.flows import profile_logger
+    from ..boundaries.curved import WallTorqueLogger
+    from ..boundaries.walls import WallForceLogger
     ops = {"profile": None, "walls": None, "torques": None}
     if restart or "profile" not in case:
         return ops
@@ -312,7 +312,7 @@ def _mean_wall_loads(sim, ops, log):
 def _finish_flow_operations(case, sim, out, ops, log, say):
     """Write profile.csv (radial_profile.csv with curved walls), close wall_forces.csv and
     wall_torques.csv; log each wall's mean force and torque.  Returns the run.json entries."""
-    from ..flow_cases import write_profile
+    from ..config.flows import write_profile
     wf, prof = ops["walls"], ops["profile"]
     summary = {}
     for op in (wf, ops["torques"]):
@@ -334,7 +334,7 @@ def _finish_flow_operations(case, sim, out, ops, log, say):
                 "profile.period / profile.start_fraction)")
         else:
             import numpy as np
-            from ..resolution import relative_l2
+            from ..analysis.resolution import relative_l2
             line = f"profile.csv: mean peculiar kT {float(np.nanmean(res['kT'])):.5g}"
             if "vx_exact" in res:
                 summary["profile_l2"] = relative_l2(res["vx"], res["vx_exact"])
@@ -376,8 +376,8 @@ def _write_temperature_profile(case, sim, out, log, say):
     bins = th.get("profile_bins", 0) if th.get("enabled") else 0
     if not bins:
         return
-    from ..profiles import write_profile_table
-    from ..thermal_observables import temperature_profile
+    from ..io.profiles import write_profile_table
+    from ..analysis.thermal import temperature_profile
     path = os.path.join(out, "temperature_profile.csv")
     try:
         x, T, n, tk = temperature_profile(sim, axis=0, bins=bins, kinetic=True)

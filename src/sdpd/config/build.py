@@ -1,6 +1,6 @@
 """Building the :class:`sdpd.Simulation` a validated case describes (state, EOS, kernel, model,
 integrator); curved-wall cases (``walls.type = "curved"``) are handed to :mod:`sdpd.config.curved`,
-other [walls] / [flow] cases to :mod:`sdpd.flow_cases`.
+other [walls] / [flow] cases to :mod:`sdpd.config.flows`.
 """
 from __future__ import annotations
 
@@ -30,13 +30,13 @@ def build_simulation(case: dict):
     Raises :class:`CaseError` for parameter combinations the objects refuse (e.g. a box
     shorter than 2 (rc + skin), or a dt beyond the spec Sec. 11.1 limits).
     """
-    from ..eos import IdealGasEOS, LinearEOS, TaitEOS
-    from ..integrators import VelocityVerlet
-    from ..kernels import KERNELS
+    from ..physics.eos import IdealGasEOS, LinearEOS, TaitEOS
+    from ..integrators.schemes import VelocityVerlet
+    from ..physics.kernels import KERNELS
     from ..models import IsothermalSDPD
-    from ..setup import fluid_state
+    from ..builders.lattice import fluid_state
     from ..simulation import Simulation
-    from ..timestep import TimeStepError
+    from ..integrators.timestep import TimeStepError
 
     s, e, k, m, i = (case[t] for t in ("system", "eos", "kernel", "model", "integrator"))
     D, spacing = s["dimension"], s["spacing"]
@@ -51,7 +51,7 @@ def build_simulation(case: dict):
         stage = "kernel"
         kernel = KERNELS[k["name"]](rc=rc, dim=D)
         stage = "model"
-        from ..flow_cases import build_flow_simulation, has_flow
+        from .flows import build_flow_simulation, has_flow
         if case.get("walls", {}).get("type") == "curved":  # cylinders and spheres: docs/walls-and-flows.md
             from .curved import build_curved_simulation
             stage = "walls"
@@ -82,9 +82,9 @@ def _thermal_model(case, kernel, eos, state):
     """ThermalSDPD + ThermalSplitting of a case's [thermal] table (docs/thermal.md)."""
     import numpy as np
 
-    from ..integrators import ThermalSplitting
+    from ..integrators.schemes import ThermalSplitting
     from ..models import ThermalSDPD
-    from ..thermodynamics import IdealGasParticle, TaitThermalParticle
+    from ..physics.thermodynamics import IdealGasParticle, TaitThermalParticle
     th, m = case["thermal"], case["model"]
     T0 = th["T0"] if th["T0"] is not None else m["kT"] / th["kB"]
     if th["relation"] == "ideal_gas":

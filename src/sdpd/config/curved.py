@@ -1,5 +1,5 @@
 """Curved walls in case files: ``[walls] type = "curved"`` with ``[[walls.cylinder]]`` and
-``[[walls.sphere]]`` entries (SDPD-spec Sec. 12; :mod:`sdpd.wall_geometry`; docs/case-files.md).
+``[[walls.sphere]]`` entries (SDPD-spec Sec. 12; :mod:`sdpd.boundaries.curved`; docs/case-files.md).
 
 * :func:`check_curved_walls`: the cross-checks of the entries against the rest of the case (the
   per-key checks come from :data:`sdpd.config.schema.ARRAY_TABLES`), each error naming its key
@@ -149,7 +149,7 @@ def _names(entries, errors):
 # ----------------------------------------------------------------------------- build
 def build_curved_walls(case, box):
     """The CurvedWalls of a resolved case (wall types 1, 2, ... in :func:`wall_entries` order)."""
-    from ..wall_geometry import CurvedWalls, CylinderWall, SphereWall
+    from ..boundaries.curved import CurvedWalls, CylinderWall, SphereWall
     walls = []
     for shape, _, e in wall_entries(case):
         common = dict(center=e["center"], radius=e["radius"], fluid=e["fluid"], thickness=e["thickness"],
@@ -165,10 +165,10 @@ def build_curved_simulation(case, kernel, eos):
     """The Simulation of a ``walls.type = "curved"`` case (called by build_simulation; ValueError
     from the objects propagates, build_simulation names the stage).  ``sim.curved_walls`` holds the
     CurvedWalls, ``sim.channel`` is None."""
-    from ..forcing import BodyForce
-    from ..integrators import VelocityVerlet
+    from ..forces.body import BodyForce
+    from ..integrators.schemes import VelocityVerlet
     from ..models.wall_sdpd import WallSDPD
-    from ..setup import fluid_state
+    from ..builders.lattice import fluid_state
     from ..simulation import Simulation
 
     s, m, i, w, fl = (case[t] for t in ("system", "model", "integrator", "walls", "flow"))
@@ -200,7 +200,7 @@ def _radial_range(walls, box):
     """[lo, hi) of the radial profile about the first cylinder's axis: from the largest coaxial
     obstacle (fluid outside; else 0) to the smallest coaxial channel (fluid inside; else half the
     shortest box edge across the axis)."""
-    from ..wall_geometry import CylinderWall
+    from ..boundaries.curved import CylinderWall
     cyl = [w for w in walls.walls if isinstance(w, CylinderWall)]
     ref = cyl[0]
     co = [w for w in cyl if _coaxial(w, ref, box)]
@@ -213,10 +213,10 @@ def _radial_range(walls, box):
 
 def taylor_couette_parameters(case, walls):
     """(R1, R2, omega1, omega2) when the curved walls have the circular-Couette solution
-    u_theta = A r + B/r (:func:`sdpd.wall_geometry.taylor_couette_velocity`): no sphere, no body
+    u_theta = A r + B/r (:func:`sdpd.boundaries.curved.taylor_couette_velocity`): no sphere, no body
     force, no translation, coaxial cylinders that are a channel of radius R2 (fluid inside) and
     at most one obstacle R1 < R2 (fluid outside; none: R1 = 0, rigid rotation); else None."""
-    from ..wall_geometry import CylinderWall
+    from ..boundaries.curved import CylinderWall
     if case["flow"]["body_force"] != 0.0 or not all(isinstance(w, CylinderWall) for w in walls.walls):
         return None
     if any((w.velocity != 0.0).any() for w in walls.walls):
@@ -238,7 +238,7 @@ def taylor_couette_parameters(case, walls):
 def radial_profile_logger(case, sim):
     """The RadialProfileLogger of a curved-wall case's [profile] table (None when profile.bins =
     0): the fluid, about the first cylinder's axis, over [lo, hi) of :func:`_radial_range`."""
-    from ..radial_profiles import RadialProfileLogger
+    from ..io.radial_profiles import RadialProfileLogger
     p = case["profile"]
     if p["bins"] == 0:
         return None
@@ -254,11 +254,11 @@ def write_radial_profile(case, sim, prof, path):
     have one.  Returns the result dict, or None when fewer than 2 samples were taken."""
     import numpy as np
 
-    from ..flow_cases import profile_start
-    from ..profiles import write_profile_table
-    from ..radial_profiles import ring_average
-    from ..resolution import relative_l2
-    from ..wall_geometry import taylor_couette_velocity
+    from .flows import profile_start
+    from ..io.profiles import write_profile_table
+    from ..io.radial_profiles import ring_average
+    from ..analysis.resolution import relative_l2
+    from ..boundaries.curved import taylor_couette_velocity
     if prof.n_samples < 2:
         return None
     start = profile_start(case, prof)

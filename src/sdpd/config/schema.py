@@ -4,7 +4,7 @@ Adding a key to a table is one edit here: a ``Key(...)`` entry in :data:`TOP`, :
 :data:`EOS_PARAMS` or :data:`ARRAY_TABLES` (the keys of each entry of an array of tables such
 as ``[[walls.cylinder]]``).  Validation (``validate.py``), the TOML output and ``sdpd run --help``
 (``toml_io.py``) read these tables; a key that needs checks against other keys gets them in
-``validate.py``, and a key that builds something is read in ``build.py`` (or ``sdpd.flow_cases``
+``validate.py``, and a key that builds something is read in ``build.py`` (or ``sdpd.config.flows``
 for [walls], [flow], [profile]).
 """
 from __future__ import annotations

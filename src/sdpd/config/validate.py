@@ -264,7 +264,7 @@ MAX_PARTICLES = 2 ** 31 - 1  # the neighbour list stores int32 particle indices
 
 
 def lattice_box(kind, n, spacing):
-    """(number of particles, box edge lengths) of ``sdpd.setup.lattice(kind, n, spacing)``,
+    """(number of particles, box edge lengths) of ``sdpd.builders.lattice.lattice(kind, n, spacing)``,
     computed without building the lattice."""
     D = _LATTICE_DIM[kind]
     cells = [int(n)] * D if not isinstance(n, list) else [int(k) for k in n]
@@ -280,7 +280,7 @@ def lattice_box(kind, n, spacing):
 
 def _physical_checks(case, errors, lat_dim):
     """Physically inconsistent combinations, one CaseError each (run after the per-key checks)."""
-    from ..kernels import KERNELS
+    from ..physics.kernels import KERNELS
     s, k = case["system"], case["kernel"]
     D, spacing = s["dimension"], s["spacing"]
     kcls = KERNELS[k["name"]]

@@ -1,29 +1,75 @@
-"""Code generation of the pair passes with plug-ins (kernels, model pair forces).
+"""Code generation of the pair passes: Mako templates rendered with explicit flags, plug-ins inlined.
 
 Why generate code: numba cannot cache a function that closes over, or receives as an argument,
 another compiled function (checked: every new process recompiled).  A module written to a file
 and imported by name is cached like any other, and its calls to the plug-ins are inlined.
 
+The passes are the templates of ``sdpd/engine/passes/`` (``density.mako``, ``force.mako`` and
+their shared pieces ``common.mako``), rendered by Mako with the flags of a :class:`PassVariant`
+(dimension, list or cell walk, Lees-Edwards images, scalar channels, split forces); an unknown
+flag value raises :class:`ValueError` and a name the templates use but were not given raises
+``NameError`` (Mako's strict mode), in every Python mode.
+
 Generated files live in :func:`cache_dir` (``$SDPD_CACHE_DIR``, else ``$XDG_CACHE_HOME/sdpd``,
-else ``~/.cache/sdpd``), named by a hash of the rendered source, the package version, every
-source file of the package and the modules defining the plug-ins, so editing a model or
-anything it calls produces a new module instead of a stale cache.
+else ``~/.cache/sdpd``).  A file's name is a hash of its rendered source, the package version
+and the source of every module of the package the generated module reaches by import (the
+plug-ins, what they call, the noise, the cell walk): exactly the code that can be inlined into
+the pass, so editing a model recompiles its passes and editing the command line does not.
 Files are written atomically (temporary file + rename), so concurrent processes are safe.
 """
 from __future__ import annotations
 
+import ast
+import dataclasses
 import hashlib
 import importlib.util
-import inspect
 import os
 import sys
 import tempfile
 
-from . import templates
-
-__all__ = ["cache_dir", "compile_passes", "load_generated"]
+__all__ = ["PassVariant", "cache_dir", "compile_passes", "render_passes", "load_generated",
+           "reachable_modules"]
 
 _loaded: dict[str, object] = {}
+_PASSES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "passes")
+_lookup = None
+
+
+@dataclasses.dataclass(frozen=True)
+class PassVariant:
+    """The flags a pair pass is rendered with.
+
+    dim : 2 or 3 (2: the z separation and z relative velocity are the literal 0.0, so the
+        compiler folds every z term of the inlined kernel and pair function away)
+    walk : "list" (read the stored half list ``start, nbr``) or "cell" (walk the cell grid,
+        ``grid, cap``: no stored list; the force pass in two stages)
+    lees_edwards : images across the y boundary shifted by ``L[3]`` in x and ``L[4]`` in v_x
+        (the passes then take L as the 5-vector (L_x, L_y, L_z, delta, gamma-dot L_y))
+    n_scalar : the model's per-particle scalar channels (``PairModel.scalar_channels``)
+    split : the conservative force to ``f``, the dissipative + random force to ``f2``
+    """
+
+    dim: int = 3
+    walk: str = "list"
+    lees_edwards: bool = False
+    n_scalar: int = 0
+    split: bool = False
+
+    def __post_init__(self):
+        if self.dim not in (2, 3):
+            raise ValueError(f"PassVariant: dim must be 2 or 3, got {self.dim!r}")
+        if self.walk not in ("list", "cell"):
+            raise ValueError(f"PassVariant: walk must be 'list' or 'cell', got {self.walk!r}")
+        if self.walk == "cell" and self.lees_edwards:
+            raise ValueError("PassVariant: the cell-walk passes have no Lees-Edwards variant")
+        if isinstance(self.n_scalar, bool) or not isinstance(self.n_scalar, int) or self.n_scalar < 0:
+            raise ValueError(f"PassVariant: n_scalar must be an integer >= 0, got {self.n_scalar!r}")
+        if not isinstance(self.lees_edwards, bool) or not isinstance(self.split, bool):
+            raise ValueError("PassVariant: lees_edwards and split must be booleans")
+
+    def flags(self) -> dict:
+        return {"dim": self.dim, "walk": self.walk, "le": self.lees_edwards, "n_scalar": self.n_scalar,
+                "split": self.split}
 
 
 def cache_dir() -> str:
@@ -42,50 +88,96 @@ def cache_dir() -> str:
     return d
 
 
-def _source_of(func) -> str:
-    """Source of the whole module defining ``func`` (it may call helpers in that module)."""
+def _template(name):
+    global _lookup
+    if _lookup is None:
+        from mako.lookup import TemplateLookup
+        _lookup = TemplateLookup(directories=[_PASSES], strict_undefined=True)
+    return _lookup.get_template(name)
+
+
+def _split(func):
     f = getattr(func, "py_func", func)
+    return f.__module__, f.__name__
+
+
+def render_passes(kernel_w, kernel_f, pair, variant: PassVariant) -> tuple[str, str]:
+    """Sources (density module, force module) of the passes of ``variant`` with the plug-ins:
+    ``kernel_w`` (kernel shape, density), ``kernel_f`` (kernel function F, forces) and ``pair``
+    (the model's pair function, contract in :mod:`sdpd.models.base`)."""
+    if not isinstance(variant, PassVariant):
+        raise TypeError(f"render_passes: variant must be a PassVariant, got {type(variant).__name__}")
+    kw_mod, kw = _split(kernel_w)
+    kf_mod, kf = _split(kernel_f)
+    pm, pn = _split(pair)
+    flags = variant.flags()
+    dens = _template("density.mako").render(kw_mod=kw_mod, kw=kw, **flags)
+    force = _template("force.mako").render(kf_mod=kf_mod, kf=kf, pair_mod=pm, pair=pn, **flags)
+    return dens, force
+
+
+# ------------------------------------------------------------------ the cache key
+def _module_file(name):
     try:
-        return inspect.getsource(inspect.getmodule(f))
-    except (OSError, TypeError):
-        return repr(f)
+        spec = importlib.util.find_spec(name)
+    except (ImportError, ValueError):  # "from module import function": not a module
+        return None
+    return spec.origin if spec is not None and spec.origin and spec.origin.endswith(".py") else None
 
 
-_package_digest = None
+def _imports_of(tree, modname, is_package):
+    """Absolute names of the modules a module's source imports (at any depth of the source)."""
+    out = set()
+    base = modname.split(".") if is_package else modname.split(".")[:-1]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                root = base[: len(base) - (node.level - 1)]
+                mod = ".".join(root + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            out.add(mod)
+            out.update(f"{mod}.{a.name}" for a in node.names)  # "from pkg import module"
+    return out
 
 
-def _package_source_digest() -> bytes:
-    """Digest of every source file of the sdpd package.
+def reachable_modules(source: str) -> list[str]:
+    """The modules of the sdpd package that ``source`` reaches by import, transitively (sorted)."""
+    seen, todo = set(), set()
+    todo |= {m for m in _imports_of(ast.parse(source), "", False) if m.split(".")[0] == "sdpd"}
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        path = _module_file(name) if name.split(".")[0] == "sdpd" else None
+        if path is None:
+            continue
+        seen.add(name)
+        with open(path, encoding="utf-8") as fh:
+            tree = ast.parse(fh.read())
+        found = _imports_of(tree, name, path.endswith("__init__.py"))
+        todo |= {m for m in found if m.split(".")[0] == "sdpd" and m not in seen}
+    return sorted(seen)
 
-    A generated pass inlines plug-ins that call other compiled functions (noise, kernels); numba
-    does not notice when those change, so the generated module's name must change instead."""
-    global _package_digest
-    if _package_digest is None:
-        root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-        h = hashlib.sha1()
-        for dirpath, dirnames, filenames in sorted(os.walk(root)):
-            dirnames.sort()
-            for fn in sorted(filenames):
-                if fn.endswith(".py"):
-                    with open(os.path.join(dirpath, fn), "rb") as fh:
-                        h.update(fn.encode())
-                        h.update(fh.read())
-        _package_digest = h.digest()
-    return _package_digest
 
-
-def load_generated(src: str, funcs=()) -> object:
-    """Write the module source ``src`` to the cache directory and import it.
-
-    ``funcs``: the plug-ins it imports; their source enters the file name's hash."""
+def _key(src: str) -> str:
     from .. import __version__
     h = hashlib.sha1()
     h.update(src.encode())
     h.update(__version__.encode())
-    h.update(_package_source_digest())
-    for fn in funcs:
-        h.update(_source_of(fn).encode())
-    modname = "sdpd_generated_" + h.hexdigest()[:16]
+    for name in reachable_modules(src):
+        h.update(name.encode())
+        with open(_module_file(name), "rb") as fh:
+            h.update(fh.read())
+    return h.hexdigest()[:16]
+
+
+def load_generated(src: str) -> object:
+    """Write the module source ``src`` to the cache directory and import it (named by
+    :func:`_key`: the source, the version and every package module it reaches)."""
+    modname = "sdpd_generated_" + _key(src)
     if modname in _loaded:
         return _loaded[modname]
     d = cache_dir()
@@ -103,44 +195,18 @@ def load_generated(src: str, funcs=()) -> object:
     return mod
 
 
-def _split(func):
-    f = getattr(func, "py_func", func)
-    return f.__module__, f.__name__
-
-
-def compile_passes(kernel_w, kernel_f, pair, dim=3, n_scalar=0, split=False, lees_edwards=False,
-                   slab_virial=False, cell_walk=False):
-    """Return (density_pass, force_pass, force_pass_virial) with the given compiled plug-ins inlined.
+def compile_passes(kernel_w, kernel_f, pair, variant: PassVariant, slab_virial=False):
+    """Return (density_pass, force_pass, force_pass_virial) of ``variant`` with the plug-ins inlined.
 
     ``kernel_w`` and ``kernel_f`` are module-level numba functions of the scaled radius u = r/h
-    (see :mod:`sdpd.kernels`); ``pair`` is a model's pair function (contract in
-    :mod:`sdpd.engine.templates`).  All three must be importable by module and name.  ``dim`` = 2
-    generates passes with the z terms removed (positions and velocities must then have z = 0).
-    ``n_scalar`` and ``split``: the model's force-pass extensions (see :mod:`sdpd.engine.templates`).
-    ``lees_edwards``: generate the sheared-boundary variant (``templates.specialise_lees_edwards``;
-    the passes then take L as the 5-vector (L_x, L_y, L_z, delta, gamma-dot L_y)).
+    (see :mod:`sdpd.physics.kernels`); ``pair`` is a model's pair function (contract in
+    :mod:`sdpd.models.base`).  All three must be importable by module and name.
     ``slab_virial``: also return the fourth function, ``force_pass_slab_virial`` (the pair
     virial shared among slabs, :mod:`sdpd.engine.slab_virial`), from the same module.
-    ``cell_walk``: passes that walk the cell grid instead of reading a neighbour list
-    (``templates.specialise_cell_walk``; not with ``lees_edwards``).
     """
-    kw_mod, kw = _split(kernel_w)
-    kf_mod, kf = _split(kernel_f)
-    pm, pn = _split(pair)
-    if lees_edwards and cell_walk:
-        raise ValueError("compile_passes: the cell-walk passes have no Lees-Edwards variant")
-    if lees_edwards:
-        def spec(src, d):
-            return templates.specialise_dimension(templates.specialise_lees_edwards(src), d)
-    elif cell_walk:
-        def spec(src, d):
-            return templates.specialise_dimension(templates.specialise_cell_walk(src), d)
-    else:
-        spec = templates.specialise_dimension
-    dyn = templates.dynamic_slabs  # last: the slabs of a phase handed out as threads come free
-    dens = load_generated(dyn(spec(templates.DENSITY_TEMPLATE.format(KW_MOD=kw_mod, KW=kw), dim)), (kernel_w,))
-    force = load_generated(dyn(spec(templates.render_force_module(
-        {"KF_MOD": kf_mod, "KF": kf, "PAIR_MOD": pm, "PAIR": pn}, n_scalar, split), dim)), (kernel_f, pair))
+    dens_src, force_src = render_passes(kernel_w, kernel_f, pair, variant)
+    dens = load_generated(dens_src)
+    force = load_generated(force_src)
     if slab_virial:
         return dens.density_pass, force.force_pass, force.force_pass_virial, force.force_pass_slab_virial
     return dens.density_pass, force.force_pass, force.force_pass_virial

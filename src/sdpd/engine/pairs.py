@@ -1,23 +1,23 @@
 """PairEngine: the explicit passes of one force evaluation (SDPD-spec Sec. 5.3).
 
     1. neighbours   rebuild the Verlet half list once the two largest displacements sum to the skin
-                    (the state is then re-sorted by cell; see :mod:`sdpd.neighbors`)
+                    (the state is then re-sorted by cell; see :mod:`sdpd.engine.neighbors`)
     2. density      d_i = sum_j W_ij, self term included
     3. fields       per-particle aux (e.g. d_i, P_i/d_i^2) from the model
     4. forces       one half-pair sweep calling the model's pair function
 
-Only step 2 and 4 loop over pairs; both are generated from the single templates in
-:mod:`sdpd.engine.templates`.
+Only step 2 and 4 loop over pairs; both are rendered from the templates of
+``sdpd/engine/passes/`` (:mod:`sdpd.engine.codegen`).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..neighbors import NeighborList
+from .neighbors import NeighborList
 from ..state import gather
-from .codegen import compile_passes
+from .codegen import PassVariant, compile_passes
 
-N_PARAMS = 16  # length of the parameter tuple handed to a pair function (templates.py)
+N_PARAMS = 16  # length of the parameter tuple handed to a pair function (sdpd.models.base)
 
 
 class PairEngine:
@@ -29,13 +29,13 @@ class PairEngine:
     skin : float, optional
         Verlet skin [length]; default 0.05 * rc (fastest of 0.1, 0.15, 0.2, 0.3 measured for the
         benchmark liquid, rc = 3 Delta).
-    lees_edwards : sdpd.lees_edwards.LeesEdwards, optional
+    lees_edwards : sdpd.boundaries.lees_edwards.LeesEdwards, optional
         Sheared y boundary (spec Sec. 12).  When it is active (shear rate != 0) the passes are
-        the Lees-Edwards variant and the list is :class:`~sdpd.lees_edwards.LeesEdwardsNeighborList`;
+        the Lees-Edwards variant and the list is :class:`~sdpd.boundaries.lees_edwards.LeesEdwardsNeighborList`;
         otherwise the periodic passes run unchanged.
     cell_walk : bool, optional
         Walk the cell grid in the pair passes instead of writing and reading a neighbour list
-        (``templates.specialise_cell_walk``: the same pairs in the same order, so the same
+        (``PassVariant(walk="cell")``: the same pairs in the same order, so the same
         result bit for bit).  Default: True when the skin is 0 (the list would be rebuilt for
         every evaluation and read once) and there is no Lees-Edwards boundary.  Requires skin 0.
     """
@@ -57,14 +57,16 @@ class PairEngine:
         if self.lees_edwards is None:
             self.nlist = NeighborList(rc, self.skin, store_pairs=not self.cell_walk)
         else:
-            from ..lees_edwards import LeesEdwardsNeighborList
+            from ..boundaries.lees_edwards import LeesEdwardsNeighborList
             self.nlist = LeesEdwardsNeighborList(rc, self.skin, self.lees_edwards)
         k = model.kernel
         self.n_scalar = int(getattr(model, "scalar_channels", 0))
         self.split = bool(getattr(model, "split_forces", False))
+        self.variant = PassVariant(dim=k.dim, walk="cell" if self.cell_walk else "list",
+                                   lees_edwards=self.lees_edwards is not None, n_scalar=self.n_scalar,
+                                   split=self.split)
         self._density_pass, self._force_pass, self._force_pass_virial = compile_passes(
-            k.shape_w, k.shape_f, model.pair_function, k.dim, self.n_scalar, self.split,
-            self.lees_edwards is not None, cell_walk=self.cell_walk)
+            k.shape_w, k.shape_f, model.pair_function, self.variant)
         self._dummy2 = np.zeros((1, 3))
         self._dummy_sc = np.zeros((1, 1))
         self.d = None
@@ -128,9 +130,8 @@ class PairEngine:
         self._slab_request = (int(axis), lo, hi, int(bins))
         if self._slab_pass is None:
             k = self.model.kernel
-            self._slab_pass = compile_passes(k.shape_w, k.shape_f, self.model.pair_function, k.dim,
-                                             self.n_scalar, self.split, self.lees_edwards is not None,
-                                             slab_virial=True, cell_walk=self.cell_walk)[3]
+            self._slab_pass = compile_passes(k.shape_w, k.shape_f, self.model.pair_function, self.variant,
+                                             slab_virial=True)[3]
 
     @property
     def slab_virial_request(self):

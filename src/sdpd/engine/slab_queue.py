@@ -1,7 +1,7 @@
 """Dynamic hand-out of the slabs of one colour phase to the threads of a pair pass.
 
 The pair passes run the slabs of a colour phase concurrently (SDPD-spec Sec. 5.3; the
-colouring is in :mod:`sdpd.neighbors`).  Handed out statically (numba's ``prange`` splits its
+colouring is in :mod:`sdpd.engine.neighbors`).  Handed out statically (numba's ``prange`` splits its
 range into one block per thread), a thread that the machine slows down (another process, a
 shared virtual machine) holds up the phase while the other threads wait at its end.  Instead,
 each ``prange`` iteration takes the phase's next untaken slab from a counter,
@@ -9,7 +9,7 @@ each ``prange`` iteration takes the phase's next untaken slab from a counter,
     q = next_slab(queue, ph)        # atomically: q = queue[ph]; queue[ph] += 1
 
 and keeps taking until the counter passes the phase's slab count, so a thread that is ahead
-takes more slabs (``templates.dynamic_slabs`` writes this loop into every generated pass).
+takes more slabs (``passes/common.mako`` writes this loop into every generated pass).
 
 Which thread computes a slab does not change what is computed: a slab's pairs are summed in
 the same order whoever runs it, slabs of one phase write to disjoint particles, and the phases

@@ -1,7 +1,7 @@
 """Slab-resolved pair virial for stress profiles (Irving-Kirkwood, segment convention).
 
 Used only by the optional third variant of the force pass, ``force_pass_slab_virial``
-(:func:`sdpd.engine.templates.render_force_module`; requested through
+(``force_pass_slab_virial`` of ``sdpd/engine/passes/force.mako``; requested through
 :meth:`sdpd.engine.PairEngine.request_slab_virial`).  The default passes do not call it.
 
 Convention (Irving & Kirkwood 1950; for slabs, Todd, Evans & Daivis, PRE 52, 1627, 1995:
@@ -14,7 +14,7 @@ from r_j (minimum image) to r_i that lies in each slab,
 so a pair's whole virial is booked once when the slabs tile the periodic box (the slab sums
 add up to the box virial of ``force_pass_virial``).  A pair with no extent along ``axis``
 (both particles in one plane) is booked in the slab holding that plane.  The slab stress is
-then sigma_k^{ab} = -(kinetic_k^{ab} + W_k^{ab}) / V_slab (:class:`sdpd.profiles.ProfileLogger`).
+then sigma_k^{ab} = -(kinetic_k^{ab} + W_k^{ab}) / V_slab (:class:`sdpd.io.profiles.ProfileLogger`).
 """
 from __future__ import annotations
 

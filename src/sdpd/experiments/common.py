@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from ..setup import maxwell_boltzmann
+from ..builders.lattice import maxwell_boltzmann
 from ..state import Box, State
 
 __all__ = ["random_fluid_state", "format_table", "output_dir", "save_json", "new_figure", "save_figure"]

@@ -29,11 +29,11 @@ import time
 
 import numpy as np
 
-from ..eos import TaitEOS
-from ..integrators import VelocityVerlet
-from ..kernels import LucyKernel
+from ..physics.eos import TaitEOS
+from ..integrators.schemes import VelocityVerlet
+from ..physics.kernels import LucyKernel
 from ..models import DPD, IsothermalSDPD
-from ..setup import fluid_state
+from ..builders.lattice import fluid_state
 from ..simulation import Simulation
 from .common import format_table, new_figure, output_dir, random_fluid_state, save_figure, save_json
 

@@ -38,11 +38,11 @@ import time
 
 import numpy as np
 
-from ..eos import TaitEOS
-from ..integrators import VelocityVerlet
-from ..kernels import KERNELS
+from ..physics.eos import TaitEOS
+from ..integrators.schemes import VelocityVerlet
+from ..physics.kernels import KERNELS
 from ..models import IsothermalSDPD
-from ..setup import fluid_state, maxwell_boltzmann
+from ..builders.lattice import fluid_state, maxwell_boltzmann
 from ..simulation import Simulation, SimulationError
 from .common import format_table, new_figure, output_dir, save_figure, save_json
 

@@ -4,7 +4,7 @@
 The same fluid (mass density rho0, temperature k_B T, one periodic box) is discretised with
 particle spacing Delta, Delta/sqrt 2 and Delta/2 (s = Delta/Delta_0 = 1, 0.707, 0.5), and its
 kinematic viscosity nu is measured from imposed transverse waves
-(:func:`sdpd.transport.measure_shear_viscosity`).
+(:func:`sdpd.analysis.transport.measure_shear_viscosity`).
 
 SDPD (2D, Lucy kernel, r_c = 3 Delta, Tait EOS): the input eta, rho0, c0, k_B T are physical
 parameters; the particle mass follows m = rho0 Delta^D.  The measured nu must stay at eta/rho0.
@@ -29,13 +29,13 @@ import time
 
 import numpy as np
 
-from ..eos import TaitEOS
-from ..integrators import VelocityVerlet
-from ..kernels import LucyKernel
+from ..physics.eos import TaitEOS
+from ..integrators.schemes import VelocityVerlet
+from ..physics.kernels import LucyKernel
 from ..models import DPD, IsothermalSDPD, marsh_viscosity
-from ..setup import fluid_state
+from ..builders.lattice import fluid_state
 from ..simulation import Simulation
-from ..transport import measure_shear_viscosity
+from ..analysis.transport import measure_shear_viscosity
 from .common import format_table, new_figure, output_dir, random_fluid_state, save_figure, save_json
 
 __all__ = ["run", "sdpd_viscosity", "dpd_viscosity", "SCALES"]
@@ -47,7 +47,7 @@ SCALES = (1.0, 2 ** -0.5, 0.5)
 SDPD_FLUID = dict(rho0=1.0, eta=2.0, c0=2.0, kT=1e-5, U=0.1)
 # DPD fluid at s = 1 (Groot-Warren): rho = 3 / r_c^3, a = 25, gamma = 4.5, k_B T = 1
 # one transverse wave (no advective coupling) at U = 0.5, with an unperturbed twin subtracted
-# (sdpd.transport.measure_shear_viscosity(subtract=True)): the thermal noise of DPD (k_B T = 1)
+# (sdpd.analysis.transport.measure_shear_viscosity(subtract=True)): the thermal noise of DPD (k_B T = 1)
 # would otherwise dominate the quick runs
 DPD_FLUID = dict(a=25.0, gamma=4.5, kT=1.0, rho=3.0, U=0.5)
 

@@ -126,7 +126,7 @@ def register_integrator(type_name: str, factory) -> None:
 
 
 def _kernel_from_dict(d):
-    from ..kernels import KERNELS
+    from ..physics.kernels import KERNELS
     name = d.get("type")
     if name not in KERNELS:
         raise CheckpointError(f"kernel type {name!r} is not one of {sorted(KERNELS)}")
@@ -134,7 +134,7 @@ def _kernel_from_dict(d):
 
 
 def _eos_from_dict(d):
-    from ..eos import IdealGasEOS, LinearEOS, TaitEOS
+    from ..physics.eos import IdealGasEOS, LinearEOS, TaitEOS
     table = {"tait": TaitEOS, "linear": LinearEOS, "ideal_gas": IdealGasEOS}
     d = dict(d)
     name = d.pop("type", None)
@@ -146,7 +146,7 @@ def _eos_from_dict(d):
 
 
 def _relation_from_dict(d):
-    from ..thermodynamics import RELATIONS
+    from ..physics.thermodynamics import RELATIONS
     d = dict(d)
     name = d.pop("type", None)
     if name not in RELATIONS:
@@ -256,8 +256,8 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     st = sim.state
     n = st.N
     nl = sim.engine.nlist
-    from ..lees_edwards import LeesEdwards, LeesEdwardsNeighborList
-    from ..neighbors import NeighborList
+    from ..boundaries.lees_edwards import LeesEdwards, LeesEdwardsNeighborList
+    from ..engine.neighbors import NeighborList
     le = getattr(sim, "lees_edwards", None)
     sheared = le is not None and sim.engine.lees_edwards is not None
     if type(nl) is not (LeesEdwardsNeighborList if sheared else NeighborList):
@@ -389,7 +389,7 @@ def read_checkpoint_info(path) -> dict:
 
 
 def _external_force_from_dict(d):
-    from .. import forcing
+    from ..forces import body as forcing
     table = {"body_force": forcing.BodyForce, "reverse_poiseuille": forcing.ReversePoiseuilleForce}
     d = dict(d)
     name = d.pop("type", None)
@@ -445,7 +445,7 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
     step = info["step"]
     le = None
     if info["lees_edwards"] is not None:
-        from ..lees_edwards import LeesEdwards
+        from ..boundaries.lees_edwards import LeesEdwards
         d = info["lees_edwards"]
         le = LeesEdwards(d["shear_rate"], active=d["active"])
     # the constructor evaluates forces once (and sorts the particles); all of it is replaced below
@@ -488,7 +488,7 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
     # the saved forces already hold the external forces: attach them without adding them again
     sim.external_forces = list(external_forces)
     if drift_hooks:  # after the Lees-Edwards hook the constructor registered, as in the saved run
-        from ..lees_edwards import LeesEdwards
+        from ..boundaries.lees_edwards import LeesEdwards
         sim.drift_hooks = [h for h in sim.drift_hooks if h is le] + [
             h for h in drift_hooks if not isinstance(h, LeesEdwards)]
     if x_build is not None:  # the list (or cell grid) was restored: the densities of that build

@@ -2,7 +2,7 @@
 
 A model supplies, for the engine (:mod:`sdpd.engine.pairs`):
 
-* ``kernel`` — the :class:`~sdpd.kernels.Kernel` whose W is summed for the number density and
+* ``kernel`` — the :class:`~sdpd.physics.kernels.Kernel` whose W is summed for the number density and
   whose F(r) = -W'(r)/r is handed to the pair function;
 * ``pair_function`` — a module-level numba function obeying the contract documented in
   :mod:`sdpd.engine.templates`;

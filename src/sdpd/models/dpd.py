@@ -8,7 +8,7 @@ Pair forces on i from j, r_ij = r_i - r_j, e_ij = r_ij/r_ij, v_ij = v_i - v_j:
     sigma_ij^2 = 2 gamma_ij k_B T                         (fluctuation-dissipation)
 
 (the minus on F^D is missing in the extracted review text; spec Sec. 14).  xi_ij has zero mean
-and unit variance: the first number of the pair's counter-based draw (:mod:`sdpd.noise`), uniform
+and unit variance: the first number of the pair's counter-based draw (:mod:`sdpd.physics.noise`), uniform
 (default, as Groot & Warren used) or Gaussian (as LAMMPS's ``pair_style dpd``).  There is no
 energy equation and no SPH density; the engine skips its density pass (``uses_density = False``).
 
@@ -35,8 +35,8 @@ import math
 import numba as nb
 import numpy as np
 
-from ..kernels import Kernel
-from ..noise import NOISE_DISTRIBUTIONS, normal3
+from ..physics.kernels import Kernel
+from ..physics.noise import NOISE_DISTRIBUTIONS, normal3
 from .base import PairModel
 
 __all__ = ["thermal_skin", "DPD", "DPDParameters", "PairWeight", "dpd_pair", "dpd_weight", "marsh_viscosity",
@@ -67,7 +67,7 @@ def thermal_skin(rc: float, dt=None, v_rms=None) -> float:
 
     Each rebuild must follow the fastest particles, ~5 v_rms (the tail of ~10^5 Maxwell speeds);
     a pair can come into range once the two largest displacements since the build sum to the
-    skin (:meth:`sdpd.neighbors.NeighborList.needs_rebuild`).  When a skin of 0.2 r_c would not
+    skin (:meth:`sdpd.engine.neighbors.NeighborList.needs_rebuild`).  When a skin of 0.2 r_c would not
     last two steps the list is rebuilt every step with no skin (it then holds only the pairs
     within r_c); otherwise 0.2 r_c.  Measured (rho = 3, a = 25, k_B T = 1, N = 24,000, one
     thread, CPU us per particle-step): dt = 0.04: skin 0: 0.34, 0.5: 0.49, 0.8: 0.61;
@@ -376,7 +376,7 @@ class DPD(PairModel):
         return np.full(state.N, rho * self.kT + 0.101 * a * rho * rho * self.rc ** 4)
 
     def timestep_limits(self, state, forces=None) -> dict:
-        """Stability limits of DPD velocity Verlet [time] (keys as :func:`sdpd.timestep.timestep_limits`).
+        """Stability limits of DPD velocity Verlet [time] (keys as :func:`sdpd.integrators.timestep.timestep_limits`).
 
         ``acoustic``: the conservative springs.  A particle in its cage feels the stiffness
         k_eff = (a_max/r_c) n_c/D from its n_c = n V_D(r_c) neighbours (the curvature of the

@@ -11,7 +11,7 @@ Pair forces on i from j, with w(r) = max(1 - r/r_c, 0), e_ij = r_ij/r_ij, v_ij =
 
 Internal energy: the mechanical heat -(1/2) sum_j (F^D_ij + F^R_ij) . v_ij dt plus the Ito term
 (the kinetic energy the pair forces give is taken from u_i, u_j; booked exactly by
-:class:`sdpd.integrators.ThermalSplitting` as for non-isothermal SDPD), and heat conduction
+:class:`sdpd.integrators.schemes.ThermalSplitting` as for non-isothermal SDPD), and heat conduction
 
     du_i += sum_j [ kappa w^2 (1/T_i - 1/T_j) dt + alpha w dW_ij ],   alpha^2 = 2 k_B kappa,
     dW_ji = -dW_ij
@@ -33,7 +33,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ..noise import NOISE_DISTRIBUTIONS, normal3, subkey
+from ..physics.noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from .base import PairModel
 from .dpd import PairWeight, thermal_skin
 
@@ -179,7 +179,7 @@ class EnergyConservingDPD(PairModel):
     def potential_energy(self, state) -> float:
         """sum over pairs of a r_c w^2 / 2 (the potential of F^C = a w e) [energy].  An O(N^2)
         search (brute_force_pairs): a diagnostic for tests and small systems."""
-        from ..neighbors import brute_force_pairs
+        from ..engine.neighbors import brute_force_pairs
         i, j = brute_force_pairs(state.box, state.x, self.rc)
         r = state.box.minimum_image(state.x[i] - state.x[j])
         w = 1.0 - np.sqrt((r * r).sum(1)) / self.rc

@@ -24,7 +24,7 @@ Gamma_ij = F_ij/(d_i d_j) (a I + b e e^T) (spec Sec. 5.2):
   dp~ = [A dWbar^S + B (tr dW/D) I] . e, A^2 = 4 k_B T a F/(dd), B^2 = 2 k_B T (D b - (D-2) a) F/(dd).
 
 Random numbers: ``distribution="uniform"`` (unit-variance uniform, default) or ``"gaussian"``
-(spec Sec. 11.6), from the pair-keyed counter-based generator (:mod:`sdpd.noise`).
+(spec Sec. 11.6), from the pair-keyed counter-based generator (:mod:`sdpd.physics.noise`).
 """
 from __future__ import annotations
 
@@ -33,9 +33,9 @@ import math
 import numba as nb
 import numpy as np
 
-from ..eos import EquationOfState
-from ..kernels import Kernel
-from ..noise import NOISE_DISTRIBUTIONS, normal3, subkey
+from ..physics.eos import EquationOfState
+from ..physics.kernels import Kernel
+from ..physics.noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from .base import PairModel
 
 __all__ = ["IsothermalSDPD", "viscous_coefficients", "isothermal_pair"]

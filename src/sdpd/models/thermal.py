@@ -2,7 +2,7 @@
 
 Per particle: position, velocity, and either the internal energy U_i (``form="energy"``,
 review Eq. (2)) or the entropy S_i (``form="entropy"``, review Eq. (1)); the thermodynamics
-of a particle comes from a fundamental relation U(S, V) (:mod:`sdpd.thermodynamics`), giving
+of a particle comes from a fundamental relation U(S, V) (:mod:`sdpd.physics.thermodynamics`), giving
 T_i, P_i and the heat capacity C_i at V_i = 1/d_i.
 
 Momentum equation (spec Secs. 6.1, 7), F_ij = -W'(r_ij)/r_ij, g_ij = F_ij/(d_i d_j),
@@ -38,7 +38,7 @@ convention ``kB_measure``:
 with heat conduction); the H-theorem then reads (spec Sec. 13.14)
 dS/dt = sum_i phi_i/T_i + kappa sum_ij g_ij T_ij^2/(T_i T_j) >= 0.
 
-Time integration: :class:`sdpd.integrators.ThermalSplitting` (spec Secs. 11.4, 11.4a).  The
+Time integration: :class:`sdpd.integrators.schemes.ThermalSplitting` (spec Secs. 11.4, 11.4a).  The
 pair function returns, besides the forces, each particle's internal-energy rate from the pair
 (one scalar channel); see the integrator for how exact energy conservation is obtained.
 """
@@ -50,9 +50,9 @@ import numba as nb
 import numpy as np
 
 from ..errors import SimulationError
-from ..kernels import Kernel
-from ..noise import NOISE_DISTRIBUTIONS, normal3, subkey
-from ..thermodynamics import FundamentalRelation
+from ..physics.kernels import Kernel
+from ..physics.noise import NOISE_DISTRIBUTIONS, normal3, subkey
+from ..physics.thermodynamics import FundamentalRelation
 from .base import PairModel
 from .isothermal import projected_vector_noise, viscous_coefficients
 
@@ -155,7 +155,7 @@ class ThermalSDPD(PairModel):
     kernel : Kernel
         Smoothing kernel (support rc [length], dimension 2 or 3).
     relation : FundamentalRelation
-        U(S, V) of a particle (:mod:`sdpd.thermodynamics`); its ``kB`` is Boltzmann's constant.
+        U(S, V) of a particle (:mod:`sdpd.physics.thermodynamics`); its ``kB`` is Boltzmann's constant.
     eta, zeta : float
         Shear and bulk viscosity [mass/(length^(D-2) time)], >= 0 with zeta <= (D+2) eta/D.
     kappa : float
@@ -189,7 +189,7 @@ class ThermalSDPD(PairModel):
         if not isinstance(kernel, Kernel):
             raise TypeError(f"ThermalSDPD: kernel must be a Kernel, got {type(kernel).__name__}")
         if not isinstance(relation, FundamentalRelation):
-            raise TypeError("ThermalSDPD: relation must be a sdpd.thermodynamics.FundamentalRelation, "
+            raise TypeError("ThermalSDPD: relation must be a sdpd.physics.thermodynamics.FundamentalRelation, "
                             f"got {type(relation).__name__}")
         for name, val in (("eta", eta), ("kappa", kappa), ("zeta", zeta)):
             if not (math.isfinite(float(val)) and float(val) >= 0):
@@ -215,7 +215,7 @@ class ThermalSDPD(PairModel):
             raise ValueError(f"ThermalSDPD: eta={eta}, zeta={zeta} give a = {self.a:g}; need zeta <= (D+2) eta/D")
         self.field = "U" if form == "energy" else "S"
         # energy form: the half kicks take the conservative force's work from U (compression);
-        # entropy form: it is reversible at fixed S (sdpd.integrators.ThermalSplitting)
+        # entropy form: it is reversible at fixed S (sdpd.integrators.schemes.ThermalSplitting)
         self.books_compression_work = form == "energy"
 
     @property

@@ -9,12 +9,12 @@ beta (v_A - v_B), v_B being the wall's set velocity, with
 and scales the random force by sqrt(beta) (``wall_noise="fdt"``: fluctuation-dissipation for
 the pair's friction beta Gamma_AB, the wall a reservoir at v_wall) or drops it
 (``wall_noise="none"``).  The conservative force is unchanged (the wall particles' pressure
-comes from their own density).  Wall-wall pairs give zero.  See :mod:`sdpd.walls`.
+comes from their own density).  Wall-wall pairs give zero.  See :mod:`sdpd.boundaries.walls`.
 
 aux columns: 0 = 1/d_i, 1 = P_i/d_i^2 (as IsothermalSDPD), 2 = s_i (distance to the nearer
-wall surface, > 0 fluid, -depth for wall particles; :meth:`sdpd.walls.Channel.signed_distance`).
+wall surface, > 0 fluid, -depth for wall particles; :meth:`sdpd.boundaries.walls.Channel.signed_distance`).
 
-Curved and rotating walls (:class:`sdpd.wall_geometry.CurvedWalls`, ``walls.curved``) use
+Curved and rotating walls (:class:`sdpd.boundaries.curved.CurvedWalls`, ``walls.curved``) use
 :func:`curved_wall_pair`: the same with the rigid-rotation term of the wall's motion,
 
     v_AB = beta (v_A - v_B - Omega x r_AB) + Omega x r_AB,
@@ -99,7 +99,7 @@ class WallSDPD(IsothermalSDPD):
     ----------
     kernel, eos, eta, kT, zeta, noise, distribution
         As :class:`IsothermalSDPD`.
-    walls : sdpd.walls.Channel or sdpd.wall_geometry.CurvedWalls
+    walls : sdpd.boundaries.walls.Channel or sdpd.boundaries.curved.CurvedWalls
         Wall geometry and wall types (``signed_distance(state)``, ``wall_types``; curved walls
         also ``angular_velocities(state)``, and select :func:`curved_wall_pair`).
     beta_max : float
@@ -114,7 +114,7 @@ class WallSDPD(IsothermalSDPD):
                  beta_max=8.0, wall_noise="fdt"):
         super().__init__(kernel, eos, eta, kT, zeta=zeta, noise=noise, distribution=distribution)
         if not hasattr(walls, "signed_distance"):
-            raise TypeError(f"WallSDPD: walls must be a wall geometry such as sdpd.walls.Channel, "
+            raise TypeError(f"WallSDPD: walls must be a wall geometry such as sdpd.boundaries.walls.Channel, "
                             f"got {type(walls).__name__}")
         beta_max = float(beta_max)
         if not (math.isfinite(beta_max) and beta_max >= 1.0):

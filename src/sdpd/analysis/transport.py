@@ -8,7 +8,7 @@ only read the state (positions, velocities, masses, image counts, ids), never th
 Shear viscosity (:func:`measure_shear_viscosity`)
     Superpose transverse waves v_c = U sin(k x_a) (k = 2 pi n/L_a) on the current velocities,
     follow the currents j_k(t) = sum_i m_i v_ic exp(i k x_ia) and fit the mean normalised
-    projection C(t) = <Re[j(t) j(0)*]/|j(0)|^2> = exp(-nu k^2 t) (:func:`sdpd.analysis.viscosity_from_current`).
+    projection C(t) = <Re[j(t) j(0)*]/|j(0)|^2> = exp(-nu k^2 t) (:func:`sdpd.analysis.measurements.viscosity_from_current`).
     One transverse wave is an exact solution whatever its amplitude (its advective term vanishes),
     so the default is a single mode.  Several modes (a, c) can be imposed at once (their average
     has 1/sqrt(n_modes) of the thermal noise), but their advective couplings act back on the
@@ -16,7 +16,7 @@ Shear viscosity (:func:`measure_shear_viscosity`)
     DPD ideal gas decayed 21% too fast (0.414 +- 0.013 against 0.342 +- 0.019 with one mode, rho =
     30, gamma = 0.45, L = 8), so use them only at U/(nu k) << 1.  The thermal noise of one mode is an Ornstein-Uhlenbeck
     process with variance (M k_B T/2)/|j0|^2 (M the total mass) correlated at the decay rate;
-    :func:`sdpd.analysis.decay_fit_error` turns it into the standard error of nu.
+    :func:`sdpd.analysis.measurements.decay_fit_error` turns it into the standard error of nu.
 Self-diffusion (:class:`MSDRecorder`, :func:`self_diffusion_from_msd`)
     MSD(t) = <|r_i(t) - r_i(0)|^2>, r the unwrapped positions ``state.unwrapped()`` matched by the
     global id ``state.id`` (the engine re-sorts particles), centre-of-mass drift removed;
@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .analysis import decay_fit_error, transverse_current, viscosity_from_current, wavenumber
+from .measurements import decay_fit_error, transverse_current, viscosity_from_current, wavenumber
 
 __all__ = ["MSDRecorder", "self_diffusion_from_msd", "measure_self_diffusion", "measure_shear_viscosity",
            "DEFAULT_MODES"]
@@ -153,7 +153,7 @@ def measure_shear_viscosity(sim, U: float, t_end: float, kT: float, period: int 
     modes : sequence of (axis, component), optional
         Default ((0, 1),): v_y = U sin(k x).  More modes, e.g. DEFAULT_MODES[D] (one per axis), must
         have the same k (equal box edges along their axes); see the coupling caveat above.
-    t_min, c_min : fit window, as :func:`sdpd.analysis.fit_decay_rate`.
+    t_min, c_min : fit window, as :func:`sdpd.analysis.measurements.fit_decay_rate`.
     subtract : bool
         Also run an unperturbed twin (a copy of the state, the same seed and step, hence the same
         pair noise) and fit the difference of the currents (the subtraction technique of
@@ -176,7 +176,7 @@ def measure_shear_viscosity(sim, U: float, t_end: float, kT: float, period: int 
     if subtract:
         import copy
 
-        from .simulation import Simulation
+        from ..simulation import Simulation
         twin = Simulation(st.copy(), sim.model, copy.deepcopy(sim.integrator), seed=sim.seed,
                           skin=sim.engine.skin, dt_policy="ignore", step=sim.step)
     for a, c in modes:

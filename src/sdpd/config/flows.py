@@ -3,17 +3,17 @@
 The case tables ``[walls]``, ``[flow]`` and ``[profile]`` (declared in :data:`sdpd.config.SCHEMA`)
 are turned into objects here, so that :func:`sdpd.config.build_simulation` only dispatches:
 
-* ``[walls] type = "channel"``: :func:`sdpd.walls.channel_state` (square / simple-cubic lattice,
+* ``[walls] type = "channel"``: :func:`sdpd.boundaries.walls.channel_state` (square / simple-cubic lattice,
   ``system.n`` counts the *fluid* cells, the ``walls.layers`` wall layers are added on both
   sides along y), :class:`sdpd.models.WallSDPD` (Morris no-slip, spec Sec. 12), and the walls
   frozen and moving at ``walls.velocity_lo`` / ``walls.velocity_hi`` along x.
-* ``[flow] body_force``: :class:`sdpd.forcing.BodyForce` (g along x on the fluid, spec
+* ``[flow] body_force``: :class:`sdpd.forces.body.BodyForce` (g along x on the fluid, spec
   Sec. 13.6); with ``flow.forcing = "reverse_poiseuille"`` the periodic two-stream force of
-  spec Sec. 13.7 (:class:`sdpd.forcing.ReversePoiseuilleForce`).
-* ``[flow] shear_rate``: Lees-Edwards boundaries (:class:`sdpd.lees_edwards.LeesEdwards`);
+  spec Sec. 13.7 (:class:`sdpd.forces.body.ReversePoiseuilleForce`).
+* ``[flow] shear_rate``: Lees-Edwards boundaries (:class:`sdpd.boundaries.lees_edwards.LeesEdwards`);
   with ``flow.initial_shear`` the initial velocities get the profile u_x = gamma-dot (y - L_y/2).
 
-:func:`exact_velocity` is the analytic steady profile u_x(y) of such a case (sdpd.flows), used
+:func:`exact_velocity` is the analytic steady profile u_x(y) of such a case (sdpd.analysis.reference_flows), used
 for the ``vx_exact`` column of ``profile.csv`` and as the reference of a resolution study
 (:func:`resolution_case_study`).
 """
@@ -41,18 +41,18 @@ def _cells(n, D):
 def build_flow_simulation(case, kernel, eos):
     """The Simulation of a case with walls / body force / shear (called by build_simulation).
 
-    Returns the Simulation with ``sim.channel`` (the :class:`sdpd.walls.Channel` or None) set.
+    Returns the Simulation with ``sim.channel`` (the :class:`sdpd.boundaries.walls.Channel` or None) set.
     ValueError from the objects propagates (build_simulation names the stage).
     """
-    from .forcing import BodyForce, ReversePoiseuilleForce
-    from .integrators import VelocityVerlet
-    from .lees_edwards import LeesEdwards, shear_velocities
-    from .models import IsothermalSDPD
-    from .models.wall_sdpd import WallSDPD
-    from .setup import fluid_state
-    from .config import wall_layers
-    from .simulation import Simulation
-    from .walls import FLUID, channel_state
+    from ..forces.body import BodyForce, ReversePoiseuilleForce
+    from ..integrators.schemes import VelocityVerlet
+    from ..boundaries.lees_edwards import LeesEdwards, shear_velocities
+    from ..models import IsothermalSDPD
+    from ..models.wall_sdpd import WallSDPD
+    from ..builders.lattice import fluid_state
+    from . import wall_layers
+    from ..simulation import Simulation
+    from ..boundaries.walls import FLUID, channel_state
 
     s, m, i, w, fl = (case[t] for t in ("system", "model", "integrator", "walls", "flow"))
     D, spacing = s["dimension"], s["spacing"]
@@ -96,8 +96,8 @@ def exact_velocity(case, y, box_ly):
     y' = y - lo (spec Sec. 13.6); reverse Poiseuille (spec Sec. 13.7); Lees-Edwards shear:
     gamma-dot (y - L_y/2).  nu = eta / rho0.
     """
-    from .config import wall_layers
-    from .flows import couette_profile, poiseuille_profile, reverse_poiseuille_profile
+    from . import wall_layers
+    from ..analysis.reference_flows import couette_profile, poiseuille_profile, reverse_poiseuille_profile
     s, m, w, fl = (case[t] for t in ("system", "model", "walls", "flow"))
     nu = m["eta"] / s["rho0"]
     y = np.asarray(y, float)
@@ -122,7 +122,7 @@ def profile_logger(case, sim):
     profile.bins = system.n along y).  It samples the whole run; :func:`profile_start`
     picks the samples that enter the averages.
     """
-    from .profiles import ProfileLogger
+    from ..io.profiles import ProfileLogger
     p = case["profile"]
     if p["bins"] == 0:
         return None
@@ -179,7 +179,7 @@ def write_profile(case, sim, prof, path):
     profile averaged over each slab) when the case has one.  Blocks: min(profile.blocks,
     samples; from :func:`profile_start`); returns the result dict, or None when fewer than 2
     samples were taken."""
-    from .profiles import write_profile_table
+    from ..io.profiles import write_profile_table
     if prof.n_samples < 2:
         return None
     res = _profile_result(case, prof)
@@ -233,10 +233,10 @@ def scaled_case(case, factor: float):
 def resolution_case_study(case, factors, say=print):
     """Run the case at spacings Delta/factor (coarse to fine) and compare the time-averaged
     velocity profile with the analytic one (relative L2 of the slab means against the slab
-    averages of the exact profile); returns :func:`sdpd.resolution.resolution_study`'s report
+    averages of the exact profile); returns :func:`sdpd.analysis.resolution.resolution_study`'s report
     plus ``cases`` (the scaled cases) and ``profiles``."""
-    from .config import build_simulation, CaseError
-    from .resolution import resolution_study
+    from . import build_simulation, CaseError
+    from ..analysis.resolution import resolution_study
     if exact_velocity(case, np.zeros(1), 1.0) is None:
         raise CaseError("resolution: the case has no analytic velocity profile (it needs [walls] or "
                         "[flow] body_force / shear_rate)")

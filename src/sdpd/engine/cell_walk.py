@@ -1,7 +1,7 @@
 """The cell walk: the candidates of one particle from the cell grid (SDPD-spec Sec. 5.3).
 
-Both the neighbour-list build (:mod:`sdpd.neighbors`) and the engine's cell-walk pair passes
-(:func:`sdpd.engine.templates.specialise_cell_walk`) find a particle's partners with the one
+Both the neighbour-list build (:mod:`sdpd.engine.neighbors`) and the engine's cell-walk pair passes
+(the ``walk = "cell"`` variant of ``sdpd/engine/passes/``) find a particle's partners with the one
 function here, :func:`walk_candidates`, so they see the same pairs in the same order.
 
 The distance test of the common grid is vectorised by hand (:func:`distance_hits`): LANES
@@ -139,7 +139,7 @@ def walk_candidates(x, xs0, xs1, xs2, i, grid, fast, out, base, last):
     within ``r2max`` (squared radius) to ``out[base + n]``, n = 0, 1, ..., and return their number.
 
     ``grid`` = (L, nc, cell_start, cell_of, offs, noffs, wrap_rule, reach_z, fast, r2max, xs)
-    (:attr:`sdpd.neighbors.NeighborList.grid`), where ``xs`` holds the coordinates of ``x`` by
+    (:attr:`sdpd.engine.neighbors.NeighborList.grid`), where ``xs`` holds the coordinates of ``x`` by
     axis (:func:`positions_by_axis`); the caller passes its rows ``xs0, xs1, xs2`` (as arguments
     they compile to faster code than read from the tuple here).  The write position is clamped to ``base + last``, so ``out``
     must hold ``count + 1`` slots from ``base`` for the result to be complete (callers check).
@@ -148,7 +148,7 @@ def walk_candidates(x, xs0, xs1, xs2, i, grid, fast, out, base, last):
     False adds the per-pair minimum image along the axes of fewer cells.  Both forms are this
     one function (:func:`walk_candidates_fast`, :func:`walk_candidates_general`).
 
-    Ownership (see :mod:`sdpd.neighbors`): particle indices are cell-major, hence slab-major, so
+    Ownership (see :mod:`sdpd.engine.neighbors`): particle indices are cell-major, hence slab-major, so
     a pair belongs to the lower index, except across the periodic x boundary (``wrap_rule``:
     n_slab >= 3) where it belongs to the higher one (slab n_slab - 1 precedes slab 0).  Every
     cell of a stencil column is either wholly before or wholly after i in index order (or is

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .state import Box, State
+from ..state import Box, State
 
 __all__ = ["lattice", "maxwell_boltzmann", "fluid_state", "LATTICES"]
 

@@ -59,7 +59,7 @@ class ReversePoiseuilleForce:
     """f_x,i = +m_i g for y_i < L_y/2 and -m_i g otherwise (spec Sec. 13.7).
 
     Steady profile: u_x = +-(g/(2 nu)) y' (L_y/2 - y') in each half, y' from the half's lower
-    edge, peak g L_y^2 / (32 nu); :func:`sdpd.flows.reverse_poiseuille_profile`.
+    edge, peak g L_y^2 / (32 nu); :func:`sdpd.analysis.reference_flows.reverse_poiseuille_profile`.
     """
 
     def __init__(self, g: float, flow_axis: int = 0, gradient_axis: int = 1):

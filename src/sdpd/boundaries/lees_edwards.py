@@ -36,7 +36,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .neighbors import NeighborList, _F32_EPS
+from ..engine.neighbors import NeighborList, _F32_EPS
 
 __all__ = ["LeesEdwards", "LeesEdwardsNeighborList", "shear_velocities", "peculiar_velocities",
            "shear_stress"]

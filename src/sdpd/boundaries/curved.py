@@ -1,6 +1,6 @@
 """Curved walls of frozen particles: cylinders and spheres (SDPD-spec Sec. 12; Morris, Fox & Zhu 1997).
 
-The same mechanism as the planar :class:`sdpd.walls.Channel`: a wall is a set of frozen particles
+The same mechanism as the planar :class:`sdpd.boundaries.walls.Channel`: a wall is a set of frozen particles
 of its own type, cut from the fluid's lattice (wall spacing = fluid spacing), which enters the
 density sums and feels pair forces but is not kicked (``Simulation.set_frozen_types``).  A wall
 here is a round surface with a fluid side:
@@ -45,7 +45,7 @@ import math
 
 import numpy as np
 
-from .state import State
+from ..state import State
 from .walls import WallForceLogger
 
 __all__ = ["CylinderWall", "SphereWall", "CurvedWalls", "WallTorqueLogger", "taylor_couette_state",
@@ -465,7 +465,7 @@ class CurvedWalls:
 
 class WallTorqueLogger(WallForceLogger):
     """The torque the fluid exerts on each wall about its centre, T_w = sum_{i in wall} (x_i - c)
-    x f_i (:meth:`CurvedWalls.torques`, the pair forces as :class:`sdpd.walls.WallForceLogger`),
+    x f_i (:meth:`CurvedWalls.torques`, the pair forces as :class:`sdpd.boundaries.walls.WallForceLogger`),
     every ``period`` steps [force length; a 2D torque is T_z].  ``rows``: (step, time, T_<wall 1>
     (3), ...); :meth:`mean` averages after a start step; ``filename`` (optional) gets the rows as
     CSV (columns Tx_<name>, Ty_<name>, Tz_<name>, ...)."""
@@ -495,7 +495,7 @@ def taylor_couette_velocity(r, R1, R2, omega1, omega2=0.0):
 
 
 def _lattice_state(lattice, n, spacing, rho0, kT, seed):
-    from .setup import fluid_state
+    from ..builders.lattice import fluid_state
     return fluid_state(lattice, n, spacing, rho0, kT=kT, seed=seed)
 
 

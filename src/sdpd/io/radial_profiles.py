@@ -1,5 +1,5 @@
 """Time-averaged velocity profiles against the distance to a cylinder's axis (curved walls,
-SDPD-spec Sec. 12; :mod:`sdpd.wall_geometry`), with block-average error bars.
+SDPD-spec Sec. 12; :mod:`sdpd.boundaries.curved`), with block-average error bars.
 
     prof = RadialProfileLogger(walls.walls[0], lo=8.0, hi=20.0, bins=12, period=10)
     sim.loggers.append(prof)
@@ -7,7 +7,7 @@ SDPD-spec Sec. 12; :mod:`sdpd.wall_geometry`), with block-average error bars.
     table = prof.result(start_step=2000)     # r, n, u_r, u_theta, u_axis and *_err
 
 Every ``period`` steps the selected particles (default the fluid, type 0) are binned by their
-distance rho = |(x - c)_perp| to the axis of ``cylinder`` (a :class:`~sdpd.wall_geometry.
+distance rho = |(x - c)_perp| to the axis of ``cylinder`` (a :class:`~sdpd.boundaries.curved.
 CylinderWall`; c its centre at the sample's time, minimum image, ``_perp`` the part off the
 axis) into ``bins`` rings of [lo, hi), and each ring's sums
 
@@ -18,7 +18,7 @@ e_r = (x - c)_perp/rho, e_theta = e_axis x e_r (right-handed about +axis, the se
 cylinder's angular velocity).  A result is formed over ``n_blocks`` blocks of consecutive samples:
 each block gives the mass-weighted ring means u = sum m u / sum m; the estimate is the mean of the
 blocks and its error the standard error of the block means (honest when a block is much longer
-than the correlation time; :func:`sdpd.analysis.block_average`).
+than the correlation time; :func:`sdpd.analysis.measurements.block_average`).
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ class RadialProfileLogger:
 
     Parameters
     ----------
-    cylinder : sdpd.wall_geometry.CylinderWall
+    cylinder : sdpd.boundaries.curved.CylinderWall
         Gives the axis (``axis``) and its centre (``center``, moving with the wall).
     lo, hi : float
         Binned range of rho [length], 0 <= lo < hi.

@@ -25,9 +25,9 @@ Design (measured in ``shared/perf-notes.md``):
 * Rebuild trigger: the list is complete while the two largest displacements since the build sum
   to less than the skin (no pair distance can have shrunk by more).
 * Without a list (``store_pairs=False``, the engine's cell-walk passes at skin 0): a build only
-  sorts and grids the particles; the passes call the same walk (:func:`sdpd.cell_walk.walk_candidates`)
+  sorts and grids the particles; the passes call the same walk (:func:`sdpd.engine.cell_walk.walk_candidates`)
   per particle, so they see the list's pairs in the list's order.  The walk reads, besides the
-  positions, their copy by axis kept in the grid (its vector distance test, :mod:`sdpd.cell_walk`).
+  positions, their copy by axis kept in the grid (its vector distance test, :mod:`sdpd.engine.cell_walk`).
 
 Ghost particles (a later MPI decomposition) enter as extra rows with their own global ids; the
 pair noise is keyed by global ids, so pairs that straddle a domain draw identical numbers on

@@ -97,7 +97,7 @@ def plot_thermo(csv_path, png_path=None):
 def plot_profile(csv_path, png_path=None):
     """Plot a profile CSV (position, value[, error]) with error bars; returns the PNG path."""
     cols = _read_columns(csv_path)
-    if "centre" in cols:  # a slab profile of sdpd.profiles (issue 5)
+    if "centre" in cols:  # a slab profile of sdpd.io.profiles (issue 5)
         return plot_slab_profile(csv_path, png_path, cols)
     if "position" not in cols or "value" not in cols:
         return None
@@ -117,7 +117,7 @@ def plot_profile(csv_path, png_path=None):
 
 
 def plot_slab_profile(csv_path, png_path=None, cols=None):
-    """Plot a slab profile CSV of :mod:`sdpd.profiles` (``centre`` and quantities with ``*_err``
+    """Plot a slab profile CSV of :mod:`sdpd.io.profiles` (``centre`` and quantities with ``*_err``
     columns): velocity (with ``vx_exact`` as a line when present), temperature, density."""
     cols = cols or _read_columns(csv_path)
     panels = [(t, [n for n in names if n in cols]) for t, names in

@@ -25,7 +25,7 @@ formed over blocks of consecutive samples (``n_blocks``):
 
 each block giving one value; the estimate is the mean of the blocks and its error the standard
 error of the block means (honest when a block is much longer than the correlation time;
-:func:`sdpd.analysis.block_average`).  The stress comes with its parts s_ab_kin = -K_ab / V_slab
+:func:`sdpd.analysis.measurements.block_average`).  The stress comes with its parts s_ab_kin = -K_ab / V_slab
 and s_ab_cons, s_ab_diss, s_ab_rand = -W_ab / V_slab of the conservative, dissipative and random
 pair forces (columns ``sxy_kin``, ``sxy_cons``, ...); without ``pair_stress`` only ``sxy_kin``.
 

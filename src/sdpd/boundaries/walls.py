@@ -31,7 +31,7 @@ specularly (y -> 2 y_s - y, v_y -> -v_y; the tangential velocity is kept) and co
 (:attr:`Channel.reflections`).
 
 Cylinders and spheres (channels, obstacles, rotating and translating) on the same mechanism:
-:mod:`sdpd.wall_geometry`.
+:mod:`sdpd.boundaries.curved`.
 """
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from .state import Box, State
+from ..state import Box, State
 
 __all__ = ["Channel", "channel_state", "WallForceLogger", "FLUID", "WALL_LO", "WALL_HI"]
 
@@ -164,7 +164,7 @@ def channel_state(lattice: str, n_tangential, n_fluid: int, spacing: float, rho0
     1 lower wall, 2 upper wall; masses rho0 Delta^D; fluid velocities Maxwell-Boltzmann at kT.
     Returns (State, Channel).
     """
-    from .setup import maxwell_boltzmann
+    from ..builders.lattice import maxwell_boltzmann
     if lattice not in ("square", "sc"):
         raise ValueError(f"channel_state: lattice must be 'square' (2D) or 'sc' (3D), got {lattice!r}")
     D = 2 if lattice == "square" else 3
@@ -206,7 +206,7 @@ class WallForceLogger:
     pairs exert nothing), every ``period`` steps.
 
     ``channel``: a :class:`Channel` (walls "lo", "hi") or any wall geometry with ``wall_types``
-    and ``wall_names`` (e.g. :class:`sdpd.wall_geometry.CurvedWalls`: the drag on an obstacle).
+    and ``wall_names`` (e.g. :class:`sdpd.boundaries.curved.CurvedWalls`: the drag on an obstacle).
     ``rows`` holds (step, time, F_<wall 1> (3), F_<wall 2> (3), ...); :meth:`mean` averages after
     a start step; ``filename`` (optional) gets the same rows as CSV (columns Fx_<name>, ...).
     The wall shear stress of a channel is F_x / :attr:`Channel.area`.

@@ -1,0 +1,1 @@
+"""Forces beside the pair model: external body forces (:mod:`.body`)."""

@@ -1,0 +1,5 @@
+"""Time integration: velocity Verlet with Groot-Warren lambda and the energy-conserving splitting
+of thermal models (:mod:`.schemes`), and the time-step limits (:mod:`.timestep`)."""
+from .schemes import ThermalSplitting, VelocityVerlet
+
+__all__ = ["VelocityVerlet", "ThermalSplitting"]
