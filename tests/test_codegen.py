@@ -88,6 +88,8 @@ def test_two_stage_cell_walk_and_two_dimensional_passes():
     assert "nbr" not in force and "stage 2" in force and "grid, cap" in dens
     _, le = render_passes(lucy_w, lucy_f, isothermal_pair, PassVariant(3, "list", True))
     assert le.count("vi0 - v[j, 0] - sy * le_vel") == 3  # the three force functions
+    _, tab = render_passes(lucy_w, lucy_f, isothermal_pair, PassVariant(3, "list", table=True))
+    assert tab.count("aux, tab, p, L") == 3 and tab.count("pt, aux, tab, i, j") == 3
 
 
 if __name__ == "__main__" and "--write" in sys.argv:

@@ -37,7 +37,7 @@ def test_flow_case_validates_builds_and_round_trips(name):
         np.testing.assert_array_equal(st.v[st.type == 2, 0], case["walls"]["velocity_hi"])
     else:
         assert ch is None
-    forces = sim.external_forces
+    forces = sim.forces
     if name == "poiseuille2d":
         assert len(forces) == 1 and isinstance(forces[0], BodyForce) and forces[0].types == (0,)
     elif name == "reverse_poiseuille2d":
@@ -110,7 +110,7 @@ def test_default_case_is_unchanged_by_the_flow_tables():
     assert case["walls"]["type"] == "none" and case["flow"]["body_force"] == 0.0
     assert case["profile"]["bins"] == 0
     sim = build_simulation(case)
-    assert type(sim.model) is IsothermalSDPD and sim.external_forces == [] and sim.lees_edwards is None
+    assert type(sim.model) is IsothermalSDPD and sim.forces == [] and sim.lees_edwards is None
     assert DEFAULT_CASE == "liquid3d"
 
 

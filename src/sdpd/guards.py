@@ -263,7 +263,7 @@ class Guards:
         """A density out of range: dt past a limit, or a flow fast enough to compress the liquid."""
         which, limit, ratio, where = self._tightest(sim)
         eos = sim.model.eos
-        if ratio > 1 or not hasattr(eos, "sound_speed"):
+        if ratio > 1 or eos is None:
             return self._cause(sim)
         mach = vmax / eos.sound_speed()
         return (f"the flow compresses the liquid beyond the range: largest Mach number |v|/c = "
@@ -282,10 +282,10 @@ class Guards:
 
     def density_bounds(self, sim):
         """(lo, hi) mass-density bounds, or None (no check: no range, or a model without an EOS)."""
-        eos = getattr(sim.model, "eos", None)
-        if eos is None or not hasattr(eos, "rho0"):
+        eos = sim.model.eos
+        if eos is None:
             return None
-        vr = getattr(eos, "valid_range", None)
+        vr = eos.valid_range
         if vr is not None:
             return float(vr[0]), float(vr[1])
         if self.density_range is None:

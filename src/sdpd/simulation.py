@@ -1,14 +1,18 @@
-"""Simulation: a state and its operations (model, integrator, writers, loggers), after HOOMD-blue.
+"""Simulation: a state and its operations (model, integrator, forces, writers, loggers), after HOOMD-blue.
 
     sim = Simulation(state, model, VelocityVerlet(dt=0.01), seed=1)
+    sim.add_force(BondForce(FENEBond(k=30, r_max=1.5)))        # any number of extra forces
     sim.writers.append(GSDWriter("traj.gsd", period=100))
     sim.loggers.append(ThermoLogger("thermo.csv", period=10))
     sim.run(1000)
 
-The order of work in a step is fixed (spec Sec. 11.2): drift + half kick, neighbour update,
-density, per-particle fields, forces (noise keyed by the new step), second half kick, then the
-operations whose period divides the new step.  Forces are computed once at construction, so
-there is no set-up order to get wrong.
+The order of work in a step is fixed: the drift hooks' ``before_drift``, the integrator's first
+half (drift + half kick), ``step``/``time`` advance, the drift hooks' ``after_drift`` (walls,
+Lees-Edwards), then one force evaluation -- neighbour update, density, the model's per-particle
+fields, the model's pair forces (noise keyed by the new step), the integrator's
+``after_forces``, every force of :attr:`Simulation.forces` in list order -- then the
+integrator's second half, the guards, and the writers and loggers whose period divides the new
+step.  Forces are computed once at construction, so there is no set-up order to get wrong.
 """
 from __future__ import annotations
 
@@ -17,14 +21,15 @@ import time
 
 import numpy as np
 
+from .analysis.observables import density_stats, kinetic_temperature, pressure_tensor
 from .engine import PairEngine
-from .integrators.schemes import VelocityVerlet
 from .errors import SimulationError
+from .forces.base import Force
+from .integrators.base import Integrator
+from .integrators.timestep import check_timestep
 from .models.base import PairModel
 from .models.thermal import ThermalDomainError
-from .analysis.observables import density_stats, kinetic_temperature, pressure_tensor
 from .state import State, all_finite
-from .integrators.timestep import check_timestep, timestep_limits
 
 __all__ = ["Simulation", "SimulationError"]
 
@@ -34,53 +39,62 @@ class Simulation:
     ----------
     state : State
     model : PairModel
-    integrator : VelocityVerlet
+        The pair model the integrator integrates (its fields, split forces and scalar channels).
+    integrator : Integrator
+        :class:`~sdpd.integrators.VelocityVerlet` or :class:`~sdpd.integrators.ThermalSplitting`.
     seed : int
         Seed of the pair noise (non-negative, < 2^63).
     skin : float, optional
-        Verlet skin [length], default 0.05 rc.
+        Verlet skin [length], default the model's suggestion or 0.05 rc.
     dt_policy : {"refuse", "warn", "ignore"}
-        What to do when dt exceeds the spec Sec. 11.1 limits.
+        What to do when dt exceeds the model's time-step limits.
     lees_edwards : sdpd.boundaries.lees_edwards.LeesEdwards, optional
-        Sheared periodic y boundary (spec Sec. 12); inert at shear rate 0.
+        Sheared periodic y boundary; inert at shear rate 0.
     cell_walk : bool, optional
         Pair passes that walk the cell grid instead of a stored neighbour list (the same
         result bit for bit); default: when the skin is 0 (:class:`sdpd.engine.PairEngine`).
+    forces : sequence of Force, optional
+        Extra forces (:mod:`sdpd.forces`), as if added with :meth:`add_force` in this order.
 
-    Hooks (spec Sec. 12; :mod:`sdpd.boundaries.walls`, :mod:`sdpd.forces.body`):
+    Attributes an integrator or an operation may use: ``state``, ``model``, ``integrator``,
+    ``forces``, ``f`` (N, 3) the force [force] (its conservative part for split models), ``f2``
+    the dissipative + random part (split models), ``sc`` the model's scalar channels,
+    :attr:`inverse_masses`, :attr:`predicted_velocities`, :attr:`density`,
+    :attr:`pair_fields`, ``integrator_arrays``, ``drift_hooks``
+    (:class:`sdpd.boundaries.base.DriftHook`), ``writers``, ``loggers``, ``guards``.
 
-    * ``frozen_types`` (set with :meth:`set_frozen_types`): particles of these types get
-      1/m = 0 in the integrator, so they keep their velocity (a wall's set velocity) and drift
-      with it; they still enter the density sums and receive pair forces.
-    * ``drift_hooks``: objects with ``after_drift(sim)`` (and optionally ``before_drift(sim)``),
-      called around the drift of each step, after ``step``/``time`` advanced and before the
-      neighbour update (wall reflection, the Lees-Edwards wrap).
-    * ``external_forces`` (add with :meth:`add_force`): objects with ``add_to(state, f)`` adding
-      a force to ``f`` after every pair pass (body forces); they do not enter the virial.
+    ``frozen_types`` (set with :meth:`set_frozen_types`): particles of these types get 1/m = 0
+    in the integrator, so they keep their velocity (a wall's set velocity) and drift with it;
+    they still enter the density sums and receive pair forces.
     """
 
-    def __init__(self, state: State, model: PairModel, integrator: VelocityVerlet, seed: int = 0,
+    def __init__(self, state: State, model: PairModel, integrator: Integrator, seed: int = 0,
                  skin=None, dt_policy: str = "refuse", step: int = 0, lees_edwards=None,
-                 cell_walk=None):
+                 cell_walk=None, forces=()):
         if not isinstance(state, State):
             raise TypeError("Simulation: state must be a sdpd.State")
         if not isinstance(model, PairModel):
             raise TypeError("Simulation: model must be a PairModel such as IsothermalSDPD")
+        if not isinstance(integrator, Integrator):
+            raise TypeError("Simulation: integrator must be an Integrator such as VelocityVerlet")
         if model.dim != state.dim:
             raise ValueError(f"Simulation: the model is {model.dim}D (its kernel) but the state is {state.dim}D")
         seed = int(seed)
         if not 0 <= seed < 2 ** 63:
             raise ValueError(f"Simulation: seed must be in [0, 2^63), got {seed}")
+        integrator.check_model(model)
         self.state, self.model, self.integrator = state, model, integrator
         self.seed, self.step, self.dt_policy = seed, int(step), dt_policy
         self.lees_edwards = lees_edwards
+        for field in model.fields():
+            state.declare_field(field)
         v_rms = float(np.sqrt(np.mean(state.v[:, : state.dim] ** 2))) if state.N else 0.0
-        self.engine = PairEngine(model, skin, lees_edwards=lees_edwards,
-                                 dt=getattr(integrator, "dt", None), v_rms=v_rms, cell_walk=cell_walk)
+        self.engine = PairEngine(model, skin, lees_edwards=lees_edwards, dt=integrator.dt, v_rms=v_rms,
+                                 cell_walk=cell_walk)
         self.writers: list = []
         self.loggers: list = []
         self.drift_hooks: list = []
-        self.external_forces: list = []
+        self.forces: list[Force] = []
         self.frozen_types: tuple = ()
         self.time = self.step * integrator.dt
         if lees_edwards is not None:
@@ -93,17 +107,18 @@ class Simulation:
         self.f = np.zeros((n, 3))
         self.f2 = np.zeros((n, 3)) if self.engine.split else None
         self.sc = np.zeros((n, self.engine.n_scalar)) if self.engine.n_scalar else None
-        # force-evaluation velocities v~ (spec Sec. 11.2); only stored when lambda != 1/2
-        self._vt = np.empty((n, 3)) if getattr(integrator, "needs_vt", False) else None
+        # force-evaluation velocities v~; only stored when lambda != 1/2
+        self._vt = np.empty((n, 3)) if integrator.needs_predicted_velocities else None
+        self._v_forces = state.v  # the velocities of the last force evaluation
         self._inv_m = self._inverse_masses()
         self.integrator_arrays = None  # per-particle arrays an integrator carries between steps
-        check = getattr(integrator, "check_model", None)
-        if check is not None:
-            check(model)
         self.timings = {"steps": 0, "seconds": 0.0}
         self._last_act = None  # the last step at which writers and loggers acted
+        self._forces_virial_step = None  # the step whose virials the forces of self.forces hold
         self.guards = None  # e.g. sdpd.guards.Guards(): checked after every step (check(sim))
         self._compute_forces(False, want_virial=True)
+        for force in forces:
+            self.add_force(force)
         check_timestep(integrator.dt, self.timestep_limits(), dt_policy)
 
     # ------------------------------------------------------------------ core
@@ -117,13 +132,14 @@ class Simulation:
                 self._vt = moved[0]
             self._inv_m = self._inverse_masses()
         v = self._vt if use_vt and self._vt is not None else st.v
+        self._v_forces = v
         self.engine.forces(st, v, self.step, self.integrator.dt, self.seed, self.f, want_virial,
                            self.f2, self.sc)
-        after = getattr(self.integrator, "after_forces", None)
-        if after is not None:
-            after(self, v)
-        for ext in self.external_forces:
-            ext.add_to(st, self.f)
+        self.integrator.after_forces(self, v)
+        for force in self.forces:
+            force.add_to(self, self.f, want_virial)
+        if want_virial:
+            self._forces_virial_step = self.step
 
     def _inverse_masses(self):
         """1/m_i, and 0 for particles of the frozen types (they are not kicked)."""
@@ -137,10 +153,20 @@ class Simulation:
         self.frozen_types = tuple(sorted(int(t) for t in types))
         self._inv_m = self._inverse_masses()
 
-    def add_force(self, ext):
-        """Register an external force (``ext.add_to(state, f)``) and add it to the current forces."""
-        self.external_forces.append(ext)
-        ext.add_to(self.state, self.f)
+    def add_force(self, force: Force):
+        """Append ``force`` to :attr:`forces` (its per-particle fields are declared on the state)
+        and add it to the current forces."""
+        if not isinstance(force, Force):
+            raise TypeError(f"Simulation.add_force: {type(force).__name__} is not a sdpd.forces.Force")
+        names = [f.name for f in self.forces]
+        if force.name in names:
+            raise ValueError(f"Simulation.add_force: a force named {force.name!r} is already attached; "
+                             f"give it another name")
+        force.attach(self)
+        for field in force.fields():
+            self.state.declare_field(field)
+        self.forces.append(force)
+        force.add_to(self, self.f, self._forces_virial_step == self.step)
 
     def _wants(self, step):
         return [op for op in self.writers + self.loggers if step % op.period == 0]
@@ -179,9 +205,7 @@ class Simulation:
         hooks = self.drift_hooks
         for _ in range(steps):
             for h in hooks:
-                before = getattr(h, "before_drift", None)
-                if before is not None:
-                    before(self)
+                h.before_drift(self)
             integ.first_half(self)
             self.step += 1
             self.time = self.step * integ.dt
@@ -204,24 +228,48 @@ class Simulation:
         raise SimulationError(f"non-finite velocity or force at step {self.step} for particle ids "
                               f"{ids.tolist()}: the run is unstable (dt too large, or c too small?)")
 
-    # ------------------------------------------------------------------ observables
+    # ------------------------------------------------------------------ what integrators and forces read
     @property
     def inverse_masses(self):
         """1/m_i of each particle, 0 for the frozen types (not integrated) [1/mass]."""
         return self._inv_m
 
     @property
+    def predicted_velocities(self):
+        """v~ (N, 3) at which the forces are evaluated [length/time] when the integrator
+        needs them (lambda != 1/2), else None; written by the integrator's first half."""
+        return self._vt
+
+    @property
+    def force_velocities(self):
+        """The velocities of the last force evaluation [length/time] (v~ or v)."""
+        return self._v_forces
+
+    @property
     def density(self):
         """Number density d_i of each particle at the last force evaluation [1/length^D]."""
         return self.engine.d
 
+    @property
+    def pair_fields(self):
+        """The model's per-particle array of the last force evaluation (``particle_fields``)."""
+        return self.engine.aux
+
+    def box_vector(self):
+        """L as the passes take it: the box edges, plus (delta, gamma-dot L_y) with an active
+        Lees-Edwards boundary [length, length/time]."""
+        return self.engine.box_vector(self.state)
+
+    # ------------------------------------------------------------------ observables
     def thermo(self) -> dict:
-        """Instantaneous thermodynamic quantities (spec Sec. 13.1; observables module).
+        """Instantaneous thermodynamic quantities (:mod:`sdpd.analysis.observables`).
 
         The pressure tensor's pair part is the virial of the force evaluation of the current
-        step (forces at v~, with this step's noise).  If that step's evaluation did not collect
-        it (no writer or logger acted), the forces are re-evaluated at the current velocities
-        into a scratch array, with the same pair noise; the dynamics is not affected.
+        step (forces at v~, with this step's noise), plus the virial of every force of
+        :attr:`forces` that has one (reported as ``P_<name>``; its energy as ``E_<name>``).  If
+        that step's evaluation did not collect it (no writer or logger acted), the forces are
+        re-evaluated at the current velocities into a scratch array, with the same pair noise;
+        the dynamics is not affected.
         """
         st = self.state
         if self.engine.virial_step != self.step:
@@ -229,34 +277,47 @@ class Simulation:
                        None if self.sc is None else np.empty_like(self.sc))
             self.engine.forces(st, st.v, self.step, self.integrator.dt, self.seed,
                                np.empty_like(self.f), True, *scratch)
+        if self.forces and self._forces_virial_step != self.step:
+            scratch_f = np.zeros_like(self.f)
+            for force in self.forces:
+                force.add_to(self, scratch_f, True)
+            self._forces_virial_step = self.step
         out = {"step": self.step, "time": self.time, "kT": kinetic_temperature(st)}
         out["kinetic_energy"] = st.kinetic_energy()
         mom = st.momentum()
         out.update({"px": float(mom[0]), "py": float(mom[1]), "pz": float(mom[2])})
+        D, V = st.dim, st.box.volume
         if self.engine.virial is not None:
             pt = pressure_tensor(st, self.engine.virial)
-            D = st.dim
+            total = pt["total"]
+            for force in self.forces:
+                if force.virial is not None:
+                    total = total + np.asarray(force.virial)[:D, :D] / V
             for k in ("total", "kinetic", "conservative", "dissipative", "random"):
-                out[f"P_{k}"] = float(np.trace(pt[k]) / D)
-            out["Pxy"] = float(pt["total"][0, 1])  # kinetic + sum_pairs x_ij f_ij,y, over V
+                out[f"P_{k}"] = float(np.trace(total if k == "total" else pt[k]) / D)
+            out["Pxy"] = float(total[0, 1])  # kinetic + sum_pairs x_ij f_ij,y, over V
             # kinetic + sum_pairs y_ij f_ij,x, over V: the flux of x momentum across y planes.  The
-            # ER-SDPD friction is not central (spec Sec. 9.1), so Pxy != Pyx; the shear viscosity of
-            # a flow u_x(y) is eta = -<Pyx>/(du_x/dy) (docs/walls-and-flows.md)
-            out["Pyx"] = float(pt["total"][1, 0])
+            # SDPD friction is not central, so Pxy != Pyx; the shear viscosity of a flow u_x(y) is
+            # eta = -<Pyx>/(du_x/dy) (docs/walls-and-flows.md)
+            out["Pyx"] = float(total[1, 0])
+        for force in self.forces:
+            if force.virial is not None:
+                out[f"P_{force.name}"] = float(np.trace(np.asarray(force.virial)[:D, :D]) / (D * V))
+            if force.energy is not None:
+                out[f"E_{force.name}"] = float(force.energy)
         out["P_eos_mean"] = float(np.mean(self.model.pressures(st, self.engine.d)))
         if self.engine.d is not None:
             out.update(density_stats(st, self.engine.d))
         else:  # a model without a density pass (DPD): the box's mean mass density only
-            rho = float(st.mass.sum() / st.box.volume)
+            rho = float(st.mass.sum() / V)
             out.update({"rho_mean": rho, "rho_std": math.nan, "rho_min": math.nan, "rho_max": math.nan})
-        extra = getattr(self.model, "thermo", None)
-        if extra is not None:
-            out.update(extra(st, self.engine.d))
+        out.update(self.model.thermo(st, self.engine.d))
         return out
 
     def timestep_limits(self):
+        """The model's time-step limits [time] at the current state and forces."""
         f = self.f if self.f2 is None else self.f + self.f2
-        return timestep_limits(self.model, self.state, f, self.engine.d)
+        return self.model.timestep_limits(self.state, f, d=self.engine.d)
 
     def __repr__(self):
         return f"Simulation(step={self.step}, {self.state!r}, {self.model!r}, {self.integrator!r})"

@@ -16,6 +16,8 @@ import math
 import numba as nb
 import numpy as np
 
+from .topology import Topology
+
 __all__ = ["Box", "State", "gather", "all_finite"]
 
 
@@ -119,7 +121,10 @@ class State:
     ``x`` (N,3) positions [length], wrapped into the box; ``v`` (N,3) velocities
     [length/time]; ``image`` (N,3) int32 periodic image counts (unwrapped = x + image*L);
     ``mass`` (N,) [mass]; ``id`` (N,) int64 global ids; ``type`` (N,) int32 type indices.
-    Models may register extra per-particle fields (``extra``), which are permuted as well.
+    Per-particle fields beyond these (internal energy, entropy, spins, tensors, molecule ids)
+    are declared with :meth:`declare_field` (:class:`sdpd.fields.Field`) and held in ``extra``
+    (name -> array), permuted with the rest; ``field_specs`` (name -> Field) says what each is.
+    ``topology`` (:class:`sdpd.topology.Topology`) holds bonds and angles by global id.
     """
 
     def __init__(self, box: Box, x, v=None, mass=1.0, ids=None, types=None, type_names=("A",)):
@@ -151,6 +156,38 @@ class State:
         self.type = np.zeros(n, np.int32) if types is None else np.asarray(types, dtype=np.int32).copy()
         self.type_names = tuple(type_names)
         self.extra: dict[str, np.ndarray] = {}
+        self.field_specs: dict = {}
+        self.topology = Topology()
+        self._rows = None  # global id -> row, rebuilt lazily after a permutation
+
+    # ------------------------------------------------------------------ fields and ids
+    def declare_field(self, field, values=None) -> None:
+        """Declare the per-particle field ``field`` (:class:`sdpd.fields.Field`); with ``values``
+        also set it (checked for shape, dtype and finiteness).  Declaring the same field again
+        is allowed; the same name with another kind or unit is a ValueError."""
+        old = self.field_specs.get(field.name)
+        if old is not None and (old.kind, old.unit) != (field.kind, field.unit):
+            raise ValueError(f"State: field {field.name!r} is already declared as {old.kind} [{old.unit}], "
+                             f"not {field.kind} [{field.unit}]")
+        self.field_specs[field.name] = field
+        if values is not None:
+            self.extra[field.name] = field.check(values, self.N)
+        elif field.name in self.extra:
+            self.extra[field.name] = field.check(self.extra[field.name], self.N)
+
+    def rows_of(self, ids) -> np.ndarray:
+        """Current row indices of the particles with global ids ``ids`` (any shape; int64)."""
+        if self._rows is None:
+            order = np.argsort(self.id, kind="stable")
+            self._rows = (self.id[order], order.astype(np.int64))
+        sorted_ids, order = self._rows
+        ids = np.asarray(ids, dtype=np.int64)
+        pos = np.searchsorted(sorted_ids, ids)
+        pos = np.clip(pos, 0, sorted_ids.size - 1)
+        if ids.size and not np.array_equal(sorted_ids[pos], ids):
+            bad = ids[sorted_ids[pos] != ids]
+            raise KeyError(f"State.rows_of: no particle with id {int(bad.flat[0])}")
+        return order[pos]
 
     # ------------------------------------------------------------------ basic properties
     @property
@@ -193,6 +230,7 @@ class State:
         self.type = gather(self.type, perm)
         for k in self.extra:
             self.extra[k] = gather(self.extra[k], perm)
+        self._rows = None
 
     def sorted_by_id(self):
         """Index array that puts particles in global-id order."""
@@ -205,6 +243,9 @@ class State:
         s.mass, s.id, s.type = self.mass.copy(), self.id.copy(), self.type.copy()
         s.type_names = self.type_names
         s.extra = {k: a.copy() for k, a in self.extra.items()}
+        s.field_specs = dict(self.field_specs)
+        s.topology = self.topology.copy()
+        s._rows = None
         return s
 
     def __repr__(self):

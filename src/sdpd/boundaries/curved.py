@@ -47,6 +47,7 @@ import numpy as np
 
 from ..state import State
 from .walls import WallForceLogger
+from .base import DriftHook
 
 __all__ = ["CylinderWall", "SphereWall", "CurvedWalls", "WallTorqueLogger", "taylor_couette_state",
            "pipe_state", "taylor_couette_velocity"]
@@ -217,7 +218,7 @@ class SphereWall(_RoundWall):
                 f"omega={self.omega.tolist()})")
 
 
-class CurvedWalls:
+class CurvedWalls(DriftHook):
     """The round walls of a case, as one wall geometry for :class:`sdpd.models.WallSDPD`.
 
     Parameters
@@ -397,11 +398,11 @@ class CurvedWalls:
                     mine = st.type == w.wall_type
                     u = w.surface_velocity(st.x[mine], self.box)
                     st.v[mine] = u
-                    if sim._vt is not None:
-                        sim._vt[mine] = u
+                    if sim.predicted_velocities is not None:
+                        sim.predicted_velocities[mine] = u
             self._v_drift = None
         for _ in range(4):  # a reflected particle may land in another wall (narrow gaps)
-            if not self._reflect(st, sim._vt):
+            if not self._reflect(st, sim.predicted_velocities):
                 break
 
     def _reflect(self, st, vt) -> bool:

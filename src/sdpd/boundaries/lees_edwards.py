@@ -37,12 +37,13 @@ import numba as nb
 import numpy as np
 
 from ..engine.neighbors import NeighborList, _F32_EPS
+from .base import DriftHook
 
 __all__ = ["LeesEdwards", "LeesEdwardsNeighborList", "shear_velocities", "peculiar_velocities",
            "shear_stress"]
 
 
-class LeesEdwards:
+class LeesEdwards(DriftHook):
     """Sheared y boundary with shear rate gamma-dot [1/time] (flow along x, gradient along y).
 
     Parameters
@@ -85,6 +86,10 @@ class LeesEdwards:
         """(L_x, L_y, L_z, delta, gamma-dot L_y) for the generated passes."""
         return np.array([box.L[0], box.L[1], box.L[2], self.offset(box), self.velocity_jump(box)])
 
+    def neighbor_list(self, rc, skin):
+        """The neighbour list of the pair engine under this boundary [length]."""
+        return LeesEdwardsNeighborList(rc, skin, self)
+
     # drift hook (Simulation.drift_hooks) ---------------------------------------------
     def before_drift(self, sim):
         self._img_y = sim.state.image[:, 1].copy()
@@ -110,8 +115,8 @@ class LeesEdwards:
         st.image[moved, 0] += sx.astype(np.int32)
         dv = kk * self.velocity_jump(box)
         st.v[moved, 0] -= dv
-        if sim._vt is not None:
-            sim._vt[moved, 0] -= dv
+        if sim.predicted_velocities is not None:
+            sim.predicted_velocities[moved, 0] -= dv
 
     def to_dict(self):
         return {"type": "lees_edwards", "shear_rate": self.shear_rate}

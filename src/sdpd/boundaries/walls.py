@@ -40,13 +40,14 @@ import math
 import numpy as np
 
 from ..state import Box, State
+from .base import DriftHook
 
 __all__ = ["Channel", "channel_state", "WallForceLogger", "FLUID", "WALL_LO", "WALL_HI"]
 
 FLUID, WALL_LO, WALL_HI = 0, 1, 2
 
 
-class Channel:
+class Channel(DriftHook):
     """Two planar walls normal to ``axis``: fluid in lo < x_axis < hi, walls elsewhere.
 
     Parameters
@@ -135,8 +136,8 @@ class Channel:
             if mask.any():
                 st.x[mask, a] = 2.0 * ys - st.x[mask, a]
                 st.v[mask, a] = -st.v[mask, a]
-                if sim._vt is not None:
-                    sim._vt[mask, a] = -sim._vt[mask, a]
+                if sim.predicted_velocities is not None:
+                    sim.predicted_velocities[mask, a] = -sim.predicted_velocities[mask, a]
 
     def fluid_outside(self, state) -> int:
         """Number of fluid particles not strictly between the wall surfaces (0 always)."""

@@ -224,7 +224,7 @@ def _load_restart(case, path):
     built = build_simulation(case)
     hooks = [h for h in built.drift_hooks if not isinstance(h, LeesEdwards)]
     sim = load_checkpoint(path, model=built.model, drift_hooks=hooks,
-                          external_forces=list(built.external_forces))
+                          forces=list(built.forces))
     sim.channel = getattr(built, "channel", None)
     walls = getattr(built, "curved_walls", None)
     if walls is not None:

@@ -47,6 +47,8 @@ class PassVariant:
         (the passes then take L as the 5-vector (L_x, L_y, L_z, delta, gamma-dot L_y))
     n_scalar : the model's per-particle scalar channels (``PairModel.scalar_channels``)
     split : the conservative force to ``f``, the dissipative + random force to ``f2``
+    table : the force pass takes the model's per-type-pair table ``tab`` (2D float64, after
+        ``aux``) and hands it to the pair function (``PairModel.uses_pair_table``)
     """
 
     dim: int = 3
@@ -54,6 +56,7 @@ class PassVariant:
     lees_edwards: bool = False
     n_scalar: int = 0
     split: bool = False
+    table: bool = False
 
     def __post_init__(self):
         if self.dim not in (2, 3):
@@ -64,12 +67,12 @@ class PassVariant:
             raise ValueError("PassVariant: the cell-walk passes have no Lees-Edwards variant")
         if isinstance(self.n_scalar, bool) or not isinstance(self.n_scalar, int) or self.n_scalar < 0:
             raise ValueError(f"PassVariant: n_scalar must be an integer >= 0, got {self.n_scalar!r}")
-        if not isinstance(self.lees_edwards, bool) or not isinstance(self.split, bool):
-            raise ValueError("PassVariant: lees_edwards and split must be booleans")
+        if not all(isinstance(b, bool) for b in (self.lees_edwards, self.split, self.table)):
+            raise ValueError("PassVariant: lees_edwards, split and table must be booleans")
 
     def flags(self) -> dict:
         return {"dim": self.dim, "walk": self.walk, "le": self.lees_edwards, "n_scalar": self.n_scalar,
-                "split": self.split}
+                "split": self.split, "table": self.table}
 
 
 def cache_dir() -> str:

@@ -44,8 +44,9 @@ class PairEngine:
         self.model = model
         rc = model.rc
         if skin is None:  # a model may suggest its own (DPD: fast thermal particles)
-            suggest = getattr(model, "default_skin", None)
-            skin = suggest(dt, v_rms) if callable(suggest) else 0.05 * rc
+            skin = model.default_skin(dt, v_rms)
+            if skin is None:
+                skin = 0.05 * rc
         self.skin = float(skin)
         self.lees_edwards = lees_edwards if (lees_edwards is not None and lees_edwards.active) else None
         if cell_walk is None:
@@ -56,15 +57,14 @@ class PairEngine:
         self.cell_walk = bool(cell_walk)
         if self.lees_edwards is None:
             self.nlist = NeighborList(rc, self.skin, store_pairs=not self.cell_walk)
-        else:
-            from ..boundaries.lees_edwards import LeesEdwardsNeighborList
-            self.nlist = LeesEdwardsNeighborList(rc, self.skin, self.lees_edwards)
+        else:  # the boundary supplies its list (images across y shifted in x)
+            self.nlist = self.lees_edwards.neighbor_list(rc, self.skin)
         k = model.kernel
-        self.n_scalar = int(getattr(model, "scalar_channels", 0))
-        self.split = bool(getattr(model, "split_forces", False))
+        self.n_scalar = int(model.scalar_channels)
+        self.split = bool(model.split_forces)
         self.variant = PassVariant(dim=k.dim, walk="cell" if self.cell_walk else "list",
                                    lees_edwards=self.lees_edwards is not None, n_scalar=self.n_scalar,
-                                   split=self.split)
+                                   split=self.split, table=bool(model.uses_pair_table))
         self._density_pass, self._force_pass, self._force_pass_virial = compile_passes(
             k.shape_w, k.shape_f, model.pair_function, self.variant)
         self._dummy2 = np.zeros((1, 3))
@@ -99,7 +99,16 @@ class PairEngine:
             state.permute(perm)
         return [gather(a, perm) for a in carried]
 
-    def _box_vector(self, state):
+    def rebuild(self, state, carried=()):
+        """Sort ``state`` by this engine's cells and build its list, whatever moved (a state
+        copied afresh for an extra pair force); returns the reordered ``carried`` arrays."""
+        if self.lees_edwards is not None:
+            raise ValueError("PairEngine.rebuild: not with a Lees-Edwards boundary")
+        perm = self.nlist.sort_and_build(state.box, state.x)
+        state.permute(perm)
+        return [gather(a, perm) for a in carried]
+
+    def box_vector(self, state):
         """L for the passes: the box edges, plus (delta, gamma-dot L_y) with Lees-Edwards."""
         if self.lees_edwards is None:
             return state.box.L
@@ -152,7 +161,7 @@ class PairEngine:
         nl, k = self.nlist, self.model.kernel
         if self.d is None or self.d.shape[0] != state.N:
             self.d = np.empty(state.N)
-        self._density_pass(state.x, self._box_vector(state), nl.slab_start, nl.phase_slabs, nl.phase_ptr,
+        self._density_pass(state.x, self.box_vector(state), nl.slab_start, nl.phase_slabs, nl.phase_ptr,
                            *self._pairs_source(), k.rc ** 2, k.w_norm, k.inv_h, k.W0, self.d)
         return self.d
 
@@ -184,7 +193,14 @@ class PairEngine:
                                  f"shape ({n}, {self.n_scalar})")
         else:
             sc = self._dummy_sc
-        args = (state.x, v, state.id, self.aux, p, self._box_vector(state), np.uint64(seed), np.uint64(step),
+        table = ()
+        if self.variant.table:
+            tab = m.pair_table(dt)
+            if not (isinstance(tab, np.ndarray) and tab.ndim == 2 and tab.dtype == np.float64
+                    and tab.flags.c_contiguous):
+                raise ValueError(f"{type(m).__name__}.pair_table must return a C-contiguous 2D float64 array")
+            table = (tab,)
+        args = (state.x, v, state.id, self.aux, *table, p, self.box_vector(state), np.uint64(seed), np.uint64(step),
                 nl.slab_start, nl.phase_slabs, nl.phase_ptr, *self._pairs_source(), k.rc ** 2, k.f_norm,
                 k.inv_h, f, f2, sc, vir)
         if want_virial and self._slab_request is not None:

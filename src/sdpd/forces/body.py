@@ -1,6 +1,7 @@
 """External body forces (SDPD-spec Secs. 13.6, 13.7), added to the force after each pair pass.
 
-Register with :meth:`sdpd.Simulation.add_force`; each object has one job, ``add_to(state, f)``:
+Register with :meth:`sdpd.Simulation.add_force`; each is a :class:`~sdpd.forces.base.Force`
+whose one job is to add m_i g to the force of its particles:
 
 * :class:`BodyForce` -- a constant acceleration g (force per unit mass) on the particles of
   the selected types: f_i += m_i g (pressure-driven channel flow: Poiseuille, spec Sec. 13.6).
@@ -8,7 +9,8 @@ Register with :meth:`sdpd.Simulation.add_force`; each object has one job, ``add_
   2005, spec Sec. 13.7): two opposite Poiseuille flows in a periodic box, no walls.
 
 Particles are selected by type (``state.type``), never by index (the engine re-sorts them).
-Body forces do not enter the pair virial.  The time-step limit dt <= 0.25 sqrt(Delta/|a|)
+A body force has no virial in a periodic box (sum_i x_i . F_i depends on where the box is cut)
+and no energy column: ``virial`` and ``energy`` stay None.  The time-step limit dt <= 0.25 sqrt(Delta/|a|)
 (spec Sec. 11.1) sees them through the total force.
 """
 from __future__ import annotations
@@ -16,6 +18,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from .base import Force
 
 __all__ = ["BodyForce", "ReversePoiseuilleForce"]
 
@@ -31,7 +35,7 @@ def _vector(g, name):
     return g
 
 
-class BodyForce:
+class BodyForce(Force):
     """Constant acceleration ``acceleration`` [length/time^2] on the particles whose type is in
     ``types`` (default: every type), f_i += m_i g.  A scalar means g along x."""
 
@@ -39,7 +43,10 @@ class BodyForce:
         self.acceleration = _vector(acceleration, "BodyForce")
         self.types = None if types is None else tuple(int(t) for t in np.atleast_1d(types))
 
-    def add_to(self, state, f):
+    name = "body_force"
+
+    def add_to(self, sim, f, want_virial):
+        state = sim.state
         g = self.acceleration
         if self.types is None:
             f[:, :] += state.mass[:, None] * g
@@ -55,7 +62,7 @@ class BodyForce:
         return f"BodyForce({self.acceleration.tolist()}, types={self.types})"
 
 
-class ReversePoiseuilleForce:
+class ReversePoiseuilleForce(Force):
     """f_x,i = +m_i g for y_i < L_y/2 and -m_i g otherwise (spec Sec. 13.7).
 
     Steady profile: u_x = +-(g/(2 nu)) y' (L_y/2 - y') in each half, y' from the half's lower
@@ -70,7 +77,10 @@ class ReversePoiseuilleForce:
             raise ValueError("ReversePoiseuilleForce: flow_axis and gradient_axis must differ")
         self.g, self.flow_axis, self.gradient_axis = g, int(flow_axis), int(gradient_axis)
 
-    def add_to(self, state, f):
+    name = "reverse_poiseuille"
+
+    def add_to(self, sim, f, want_virial):
+        state = sim.state
         y = state.x[:, self.gradient_axis]
         s = np.where(y < 0.5 * state.box.L[self.gradient_axis], 1.0, -1.0)
         f[:, self.flow_axis] += state.mass * self.g * s

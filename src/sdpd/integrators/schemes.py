@@ -18,6 +18,9 @@ import math
 import numba as nb
 import numpy as np
 
+from ..models.base import ThermalModel
+from .base import Integrator
+
 __all__ = ["VelocityVerlet", "ThermalSplitting"]
 
 
@@ -65,7 +68,7 @@ def _kick(v, f, inv_m, dt):
             v[i, a] += h * f[i, a]
 
 
-class VelocityVerlet:
+class VelocityVerlet(Integrator):
     """DPD velocity Verlet (spec Sec. 11.2).
 
     Parameters
@@ -85,17 +88,18 @@ class VelocityVerlet:
         if not (0.0 <= lam <= 1.0):
             raise ValueError(f"VelocityVerlet: lam must lie in [0, 1], got {lam!r}")
         self.dt, self.lam = dt, lam
-        self.needs_vt = lam != 0.5
+        self.needs_predicted_velocities = lam != 0.5
 
     def first_half(self, sim):
-        """Drift and half kick; fills ``sim._vt`` with v~ when lambda != 1/2 (else v~ = v)."""
-        state, vt = sim.state, sim._vt
+        """Drift and half kick; fills ``sim.predicted_velocities`` with v~ when lambda != 1/2
+        (else v~ = v)."""
+        state, vt = sim.state, sim.predicted_velocities
         want = vt is not None
-        _drift_kick(state.x, state.v, sim.f, sim._inv_m, state.image, state.box.L, self.dt, self.lam,
+        _drift_kick(state.x, state.v, sim.f, sim.inverse_masses, state.image, state.box.L, self.dt, self.lam,
                     vt if want else sim.f, want)
 
     def second_half(self, sim):
-        _kick(sim.state.v, sim.f, sim._inv_m, self.dt)
+        _kick(sim.state.v, sim.f, sim.inverse_masses, self.dt)
 
     def to_dict(self):
         return {"type": "velocity_verlet", "dt": self.dt, "lam": self.lam}
@@ -157,7 +161,7 @@ def _thermal_half_kick(dv, dU, v, f, f2, sc, inv_m, pi, vstar, h, energy_form, c
         dU[i] = h * sc[i, 0] - q - (h * pi[i] * sc[i, 1] if energy_form else 0.0)
 
 
-class ThermalSplitting:
+class ThermalSplitting(Integrator):
     """Energy-conserving velocity Verlet for non-isothermal SDPD (spec Secs. 11.2, 11.4, 11.4a).
 
     It integrates any model with an internal-energy (``field = "U"``) or entropy (``"S"``)
@@ -211,39 +215,34 @@ class ThermalSplitting:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"ThermalSplitting: dt must be positive and finite, got {dt!r}")
         self.dt = dt
-        self.needs_vt = False
 
     def check_model(self, model):
-        if not (getattr(model, "split_forces", False) and getattr(model, "scalar_channels", 0) >= 2
-                and hasattr(model, "field") and hasattr(model, "books_compression_work")):
+        if not isinstance(model, ThermalModel):
             raise TypeError(f"ThermalSplitting integrates thermal models such as ThermalSDPD, got "
                             f"{type(model).__name__}; use VelocityVerlet")
 
     def after_forces(self, sim, v):
         """Called by the Simulation after each force pass made with velocities ``v``: keep v*
         and pi_i = P_i/d_i^2 of the pass (a later thermo() evaluation may redo engine.aux)."""
-        arr = getattr(sim, "integrator_arrays", None)
+        arr = sim.integrator_arrays
         if arr is None or arr["vstar"].shape != v.shape:
             arr = sim.integrator_arrays = {"vstar": np.empty_like(v), "pi": np.empty(v.shape[0])}
         arr["vstar"][:] = v
-        arr["pi"][:] = sim.engine.aux[:, 1]
+        arr["pi"][:] = sim.pair_fields[:, 1]
 
     def _half_kick(self, sim, arr, cross):
         st, model = sim.state, sim.model
-        d = sim.engine.d
+        d = sim.density
         energy_form = model.books_compression_work
         dU = np.empty(st.N)
         dv = np.empty((st.N, 3))
         U = model.internal_energy(st, d)
-        _thermal_half_kick(dv, dU, st.v, sim.f, sim.f2, sim.sc, sim._inv_m, arr["pi"], arr["vstar"],
+        _thermal_half_kick(dv, dU, st.v, sim.f, sim.f2, sim.sc, sim.inverse_masses, arr["pi"], arr["vstar"],
                            0.5 * self.dt, energy_form, cross)
         U = U + dU
         model.check_domain(st, d, U)  # raises before anything changes: the kick is rejected
         st.v += dv
-        if model.field == "U":
-            st.extra["U"] = U
-        else:
-            st.extra["S"] = np.asarray(model.relation.entropy(U, 1.0 / d, st.mass), dtype=float)
+        model.set_internal_energy(st, d, U)
 
     def first_half(self, sim):
         st = sim.state

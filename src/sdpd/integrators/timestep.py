@@ -11,10 +11,7 @@ Delta = 1, rc = 3, which blows up (shared/peers/README.md).
 """
 from __future__ import annotations
 
-import math
 import warnings
-
-import numpy as np
 
 __all__ = ["timestep_limits", "check_timestep", "TimeStepError", "TimeStepWarning"]
 
@@ -28,40 +25,14 @@ class TimeStepWarning(UserWarning):
 
 
 def timestep_limits(model, state, forces=None, d=None, vmax=None, amax=None) -> dict:
-    """Return {'acoustic', 'viscous', 'force', 'thermal', 'limit'} [time] for ``model`` on ``state``.
+    """Return {'acoustic', 'viscous', 'force', 'thermal', 'limit'} [time] for ``model`` on ``state``:
+    :meth:`sdpd.models.base.PairModel.timestep_limits` (the SPH limits above, or the model's own).
 
-    A model without an EOS (DPD) supplies its own ``timestep_limits(state, forces)``.  Thermal
-    models (a fundamental relation instead of an EOS) need the number densities ``d`` of the
-    last force evaluation for c, rho and chi.  ``vmax`` [length/time] and ``amax``
+    Thermal models (a fundamental relation instead of an EOS) need the number densities ``d`` of
+    the last force evaluation for c, rho and chi.  ``vmax`` [length/time] and ``amax``
     [length/time^2], when given, replace the largest speed of ``state`` and the largest
     acceleration of ``forces`` (the run guards compute both in their per-step pass)."""
-    if hasattr(model, "timestep_limits"):
-        return model.timestep_limits(state, forces)
-    delta = state.spacing
-    if vmax is None:
-        vmax = float(np.sqrt((state.v ** 2).sum(1)).max())
-    if hasattr(model, "eos"):
-        c, rho0 = model.eos.sound_speed(), model.rho0
-    else:
-        if d is None:
-            raise ValueError("timestep_limits: this model needs the number densities d")
-        c, rho0 = model.sound_speed(state, d), float(np.mean(state.mass * d))
-    out = {"acoustic": 0.25 * delta / (c + vmax)}
-    nu = model.eta / rho0
-    out["viscous"] = 0.125 * delta ** 2 / nu if nu > 0 else math.inf
-    if amax is None and forces is not None:
-        amax = float(np.sqrt((forces ** 2).sum(1) / state.mass ** 2).max())
-    if amax is not None:
-        out["force"] = 0.25 * math.sqrt(delta / amax) if amax > 0 else math.inf
-    else:
-        out["force"] = math.inf
-    out["thermal"] = math.inf
-    kappa = getattr(model, "kappa", 0.0)
-    if kappa > 0 and d is not None:
-        chi = float(np.max(kappa / (d * model.heat_capacities(state, d))))
-        out["thermal"] = 0.125 * delta ** 2 / chi
-    out["limit"] = min(out["acoustic"], out["viscous"], out["force"], out["thermal"])
-    return out
+    return model.timestep_limits(state, forces, d=d, vmax=vmax, amax=amax)
 
 
 def check_timestep(dt, limits, policy="refuse"):

@@ -265,18 +265,13 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     model_d = _describe(sim.model)
     if model_d is None:
         raise CheckpointError(f"save_checkpoint: {type(sim.model).__name__} has no to_dict()")
-    forces = []
-    for ext in getattr(sim, "external_forces", []):
-        d = _describe(ext)
-        if d is None:
-            raise CheckpointError(f"save_checkpoint: the external force {ext!r} has no to_dict()")
-        forces.append(d)
-    hooks = [{"class": type(h).__name__, **(_describe(h) or {})} for h in getattr(sim, "drift_hooks", [])
+    forces = [force.to_dict() for force in sim.forces]
+    hooks = [{"class": type(h).__name__, **(_describe(h) or {})} for h in sim.drift_hooks
              if not isinstance(h, LeesEdwards)]  # the Lees-Edwards hook is restored from its own entry
     ops = []
     for kind in ("writers", "loggers"):
-        for op in getattr(sim, kind, []):
-            desc = getattr(op, "describe", None)
+        for op in getattr(sim, kind):
+            desc = getattr(op, "describe", None)  # writers that can be reopened on a restart
             if desc is not None:
                 ops.append({"list": kind, **desc()})
     try:
@@ -291,14 +286,14 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
             a["seed"] = np.uint64(sim.seed)
             a["dt_policy"] = str(sim.dt_policy)
             a["skin"] = np.float64(sim.engine.skin)
-            last = getattr(sim, "_last_act", None)
+            last = sim._last_act
             a["last_act"] = np.int64(-1 if last is None else last)
             a["n_builds"] = np.int64(nl.n_builds)
             a["model"] = json.dumps(model_d, sort_keys=True)
             a["integrator"] = json.dumps(_describe(sim.integrator), sort_keys=True)
             a["operations"] = json.dumps(ops, sort_keys=True)
-            a["frozen_types"] = json.dumps(list(getattr(sim, "frozen_types", ())))
-            a["external_forces"] = json.dumps(forces, sort_keys=True)
+            a["frozen_types"] = json.dumps(list(sim.frozen_types))
+            a["forces"] = json.dumps(forces, sort_keys=True)
             a["drift_hooks"] = json.dumps(hooks, sort_keys=True)
             a["meta"] = json.dumps(meta or {}, sort_keys=True)
             if le is not None:
@@ -312,8 +307,15 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
             ge = g.create_group("extra")
             for name, arr in st.extra.items():
                 ge[name] = arr
+            g.attrs["field_specs"] = json.dumps([fs.to_dict() for fs in st.field_specs.values()], sort_keys=True)
+            gt = g.create_group("topology")
+            for group in st.topology.groups():
+                sub = gt.create_group(group)
+                sub["ids"] = st.topology.ids(group)
+                sub["types"] = st.topology.types(group)
+                sub.attrs["type_names"] = json.dumps(list(st.topology.type_names(group)))
             gs = f.create_group("simulation")
-            for name, arr in _particle_arrays(sim, n, skip=("_inv_m",)).items():
+            for name, arr in _particle_arrays(sim, n, skip=("_inv_m", "_v_forces")).items():
                 gs[name] = arr
             gd = f.create_group("simulation_dicts")
             for name, dct in _particle_dicts(sim, n).items():
@@ -376,8 +378,9 @@ def read_checkpoint_info(path) -> dict:
     with _open(path) as f:
         a = f.attrs
         info = {k: a[k] for k in a}
-    for k in ("model", "integrator", "operations", "meta", "frozen_types", "external_forces",
-              "drift_hooks"):
+    if "forces" not in info:  # written before the force list had its name
+        info["forces"] = info.get("external_forces", "[]")
+    for k in ("model", "integrator", "operations", "meta", "frozen_types", "forces", "drift_hooks"):
         info[k] = json.loads(info.get(k, "[]"))
     info["lees_edwards"] = json.loads(info["lees_edwards"]) if "lees_edwards" in info else None
     for k in ("step", "last_act", "n_builds", "format_version"):
@@ -388,25 +391,33 @@ def read_checkpoint_info(path) -> dict:
     return info
 
 
-def _external_force_from_dict(d):
-    from ..forces import body as forcing
-    table = {"body_force": forcing.BodyForce, "reverse_poiseuille": forcing.ReversePoiseuilleForce}
+def force_from_dict(d, type_names=("A",)):
+    """The :class:`sdpd.forces.base.Force` a ``to_dict()`` describes."""
+    from ..forces import body
+    from ..forces.bonded import topology_force_from_dict
+    from ..forces.pair import PairForce
     d = dict(d)
-    name = d.pop("type", None)
+    name = d.get("type")
+    if name in ("bond_force", "angle_force"):
+        return topology_force_from_dict(d)
+    if name == "pair_force":
+        return PairForce(model_from_dict(d["model"], type_names), name=d["name"])
+    table = {"body_force": body.BodyForce, "reverse_poiseuille": body.ReversePoiseuilleForce}
     if name not in table:
-        raise CheckpointError(f"external force {name!r} is not one of {sorted(table)}; pass "
-                              f"external_forces=[...] to load_checkpoint")
+        known = sorted(table) + ["angle_force", "bond_force", "pair_force"]
+        raise CheckpointError(f"force {name!r} is not one of {known}; pass forces=[...] to load_checkpoint")
+    d.pop("type")
     return table[name](**d)
 
 
 def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool = False,
-                    external_forces=None, drift_hooks=None):
+                    forces=None, drift_hooks=None):
     """Rebuild the Simulation saved in ``path`` (see the module docstring).
 
     ``model`` / ``integrator``: use these objects instead of rebuilding them from the file (needed
     for a ``CustomEOS``).  ``reopen_operations``: re-attach the saved writers and loggers in
     append mode, after removing any entries they wrote past the checkpoint's step.
-    ``external_forces``: body forces to use instead of those rebuilt from the file;
+    ``forces``: the forces of ``Simulation.forces`` to use instead of those rebuilt from the file;
     ``drift_hooks``: required when the saved run had drift hooks (walls), which hold geometry
     objects the file only names.  The frozen types are restored.
     """
@@ -419,6 +430,10 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
         arrays = {k: g[k][()] for k in ("x", "v", "image", "mass", "id", "type")}
         type_names = tuple(t.decode() for t in g["type_names"][()])
         extra = {k: g["extra"][k][()] for k in g["extra"]}
+        specs = json.loads(g.attrs["field_specs"]) if "field_specs" in g.attrs else []
+        topology = {grp: (g["topology"][grp]["ids"][()], g["topology"][grp]["types"][()],
+                          json.loads(g["topology"][grp].attrs["type_names"]))
+                    for grp in (g["topology"] if "topology" in g else ())}
         sim_arrays = {k: f["simulation"][k][()] for k in f["simulation"]}
         sim_dicts = {k: {kk: f["simulation_dicts"][k][kk][()] for kk in f["simulation_dicts"][k]}
                      for k in f["simulation_dicts"]}
@@ -433,8 +448,8 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
     if info["drift_hooks"] and drift_hooks is None:
         raise CheckpointError(f"{os.fspath(path)}: the saved run had drift hooks "
                               f"{[h['class'] for h in info['drift_hooks']]}; pass drift_hooks=[...]")
-    if external_forces is None:
-        external_forces = [_external_force_from_dict(d) for d in info["external_forces"]]
+    if forces is None:
+        forces = [force_from_dict(d, type_names) for d in info["forces"]]
     if model is None:
         model = model_from_dict(info["model"], type_names)
     if integrator is None:
@@ -442,6 +457,11 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
     state = State(box, arrays["x"], v=arrays["v"], mass=arrays["mass"], ids=arrays["id"],
                   types=arrays["type"], type_names=type_names)
     state.extra.update({k: v.copy() for k, v in extra.items()})
+    from ..fields import Field
+    for spec in specs:
+        state.declare_field(Field(**spec))
+    for grp, (ids, types, names) in topology.items():
+        state.topology.set(grp, ids, types, names)
     step = info["step"]
     le = None
     if info["lees_edwards"] is not None:
@@ -478,15 +498,13 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
         nl.n_builds = info["n_builds"]
     else:
         nl.x_build = None  # rebuilt (and re-sorted) at the next step
-    frozen = info["frozen_types"]
-    if frozen and hasattr(sim, "set_frozen_types"):
-        sim.set_frozen_types(frozen)
-    elif hasattr(sim, "_inverse_masses"):
-        sim._inv_m = sim._inverse_masses()
-    else:
-        sim._inv_m = 1.0 / st.mass
-    # the saved forces already hold the external forces: attach them without adding them again
-    sim.external_forces = list(external_forces)
+    st._rows = None
+    sim._v_forces = st.v
+    sim.set_frozen_types(info["frozen_types"])
+    # the saved forces already hold the forces of the list: attach them without adding them again
+    for force in forces:
+        force.attach(sim)
+    sim.forces = list(forces)
     if drift_hooks:  # after the Lees-Edwards hook the constructor registered, as in the saved run
         from ..boundaries.lees_edwards import LeesEdwards
         sim.drift_hooks = [h for h in sim.drift_hooks if h is le] + [

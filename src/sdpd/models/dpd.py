@@ -375,7 +375,7 @@ class DPD(PairModel):
         a = self._table()[0]
         return np.full(state.N, rho * self.kT + 0.101 * a * rho * rho * self.rc ** 4)
 
-    def timestep_limits(self, state, forces=None) -> dict:
+    def timestep_limits(self, state, forces=None, d=None, vmax=None, amax=None) -> dict:
         """Stability limits of DPD velocity Verlet [time] (keys as :func:`sdpd.integrators.timestep.timestep_limits`).
 
         ``acoustic``: the conservative springs.  A particle in its cage feels the stiffness

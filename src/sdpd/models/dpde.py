@@ -34,7 +34,8 @@ import numba as nb
 import numpy as np
 
 from ..physics.noise import NOISE_DISTRIBUTIONS, normal3, subkey
-from .base import PairModel
+from ..fields import Field
+from .base import ThermalModel
 from .dpd import PairWeight, thermal_skin
 
 __all__ = ["EnergyConservingDPD", "dpde_pair"]
@@ -73,7 +74,7 @@ def dpde_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
             -0.5 * wv + mt + q, -0.5 * wv - mt - q, 0.0, 0.0)
 
 
-class EnergyConservingDPD(PairModel):
+class EnergyConservingDPD(ThermalModel):
     """DPDE with one particle type (see the module docstring for the equations).
 
     Parameters
@@ -128,6 +129,9 @@ class EnergyConservingDPD(PairModel):
     @property
     def kB(self) -> float:
         return self.kB_value if self.fluctuations else 0.0
+
+    def fields(self) -> tuple:
+        return (Field("U", "scalar", "energy", "internal energy of the particle"),)
 
     def default_skin(self, dt=None, v_rms=None) -> float:
         """Verlet skin suggested to the engine, as DPD's (:func:`sdpd.models.dpd.thermal_skin`)."""
@@ -197,7 +201,7 @@ class EnergyConservingDPD(PairModel):
         return {"internal_energy": float(np.sum(self.internal_energy(state))), "T_mean": float(T.mean()),
                 "T_harmonic": float(1.0 / np.mean(1.0 / T))}
 
-    def timestep_limits(self, state, forces=None) -> dict:
+    def timestep_limits(self, state, forces=None, d=None, vmax=None, amax=None) -> dict:
         """As DPD's (sdpd.models.dpd.DPD.timestep_limits): conservative springs and pair friction,
         plus the conduction rate kappa n_c <w^2>/(C T^2) (linearised du/dt), each <= 0.5/dt
         (<w^2> over the cut-off sphere: 0.1 in 3D, 1/6 in 2D)."""

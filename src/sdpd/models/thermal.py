@@ -53,7 +53,8 @@ from ..errors import SimulationError
 from ..physics.kernels import Kernel
 from ..physics.noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from ..physics.thermodynamics import FundamentalRelation
-from .base import PairModel
+from ..fields import Field
+from .base import ThermalModel
 from .isothermal import projected_vector_noise, viscous_coefficients
 
 __all__ = ["ThermalSDPD", "thermal_pair", "ThermalDomainError", "FORMS", "KB_MEASURES"]
@@ -147,7 +148,7 @@ def thermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return cx, cy, cz, fdx, fdy, fdz, frx, fry, frz, -0.5 * wv + mt + q, -0.5 * wv - mt - q, rv, rv
 
 
-class ThermalSDPD(PairModel):
+class ThermalSDPD(ThermalModel):
     """Non-isothermal SDPD (spec Secs. 6-8).
 
     Parameters
@@ -339,6 +340,24 @@ class ThermalSDPD(PairModel):
     def sound_speed(self, state, d) -> float:
         T = float(np.mean(self.temperatures(state, d)))
         return self.relation.sound_speed(float(np.mean(state.mass * d)), T)
+
+    def thermal_diffusivity(self, state, d):
+        """max_i kappa / (d_i C_i) [length^2/time], or None without conduction."""
+        if self.kappa > 0:
+            return float(np.max(self.kappa / (d * self.heat_capacities(state, d))))
+        return None
+
+    def set_internal_energy(self, state, d, U) -> None:
+        """Store U (energy form) or the entropy S(U, V_i = 1/d_i) (entropy form)."""
+        if self.field == "U":
+            state.extra["U"] = U
+        else:
+            state.extra["S"] = np.asarray(self.relation.entropy(U, 1.0 / d, state.mass), dtype=float)
+
+    def fields(self) -> tuple:
+        if self.field == "U":
+            return (Field("U", "scalar", "energy", "internal energy of the particle"),)
+        return (Field("S", "scalar", "energy/temperature", "entropy of the particle"),)
 
     def to_dict(self) -> dict:
         return {"type": "thermal_sdpd", "kernel": self.kernel.to_dict(), "relation": self.relation.to_dict(),

@@ -35,6 +35,9 @@ class EquationOfState:
     """Base class.  Subclasses implement :meth:`pressure`; ``rho0`` is the reference density."""
 
     rho0: float = 1.0
+    #: (lo, hi) mass densities [mass/length^D] outside which the law does not hold, or None (the
+    #: run guards then use their own range relative to rho0)
+    valid_range = None
 
     def pressure(self, rho):
         raise NotImplementedError

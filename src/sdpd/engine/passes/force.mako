@@ -2,7 +2,8 @@
 ## force_pass_virial ("box": the box virial by category) and force_pass_slab_virial ("slab": the
 ## box virial and the pair virial shared among slabs along an axis, Irving-Kirkwood segments).
 ## Flags: dim (2, 3), walk ("list", "cell"), le (Lees-Edwards images), n_scalar (the model's
-## per-particle scalar channels), split (conservative force to f, dissipative + random to f2).
+## per-particle scalar channels), split (conservative force to f, dissipative + random to f2),
+## table (the pass takes the model's per-type-pair table ``tab`` and hands it to the pair function).
 ## Plug-ins: the kernel function kf_mod.kf of u = r/h and the model's pair function pair_mod.pair.
 <%namespace name="c" file="common.mako"/>\
 <%def name="force_function(name, virial)">\
@@ -14,7 +15,7 @@
     pairs = "grid, cap" if cell else "start, nbr"
 %>\
 @nb.njit(cache=True, parallel=True, fastmath=True)
-def ${name}(x, v, ids, aux, p, L, seed, step, slab_start, phase_slabs, phase_ptr, ${pairs},
+def ${name}(x, v, ids, aux, ${"tab, " if table else ""}p, L, seed, step, slab_start, phase_slabs, phase_ptr, ${pairs},
                rc2, f_norm, inv_h, f, f2, sc, virial${", sv, svg" if virial == "slab" else ""}):
     """f_i = sum_j pair(i, j); f_j -= the same (half list).  virial[s, 9c + 3a + b] accumulates
     sum r_ij^a f_ij^b of category c (0 conservative, 1 dissipative, 2 random) for slab s."""
@@ -108,7 +109,7 @@ ${c.separations(dim, le)}\
                             key = _pair_hash(skey, idi, idj)
                             sgn = 1.0 if idi < idj else -1.0
                             c0, c1, c2, e0, e1, e2, g0, g1, g2${ret} = _pair(
-                                pt, aux, i, j, d0, d1, d2, r,
+                                pt, aux, ${"tab, " if table else ""}i, j, d0, d1, d2, r,
                                 ${vx}, vi1 - v[j, 1], ${vz}, fk, key, sgn)
 % if split:
 ## grouped like the summed order below (interleaving per component measured slower)

@@ -1,11 +1,11 @@
-"""The compiled kernels of the bonded forces (sdpd.forces.bonded): gradients, conservation,
+"""The compiled kernels of the bonded forces (sdpd.forces.bond_potentials): gradients, conservation,
 virial, independence of the row order, the FENE overstretch error, parameter checks."""
 import math
 
 import numpy as np
 import pytest
 
-from sdpd.forces.bonded import (BondOverstretched, FENEBond, HarmonicAngle, HarmonicBond, angle_forces,
+from sdpd.forces.bond_potentials import (BondOverstretched, FENEBond, HarmonicAngle, HarmonicBond, angle_forces,
                                 bond_forces, potential_from_dict)
 
 L3 = np.array([6.0, 5.0, 5.5])

@@ -1,0 +1,23 @@
+"""The interface of a boundary that acts on the particles around the drift of each step.
+
+Walls that reflect fluid particles and the Lees-Edwards wrap are such boundaries; they are
+added to ``sim.drift_hooks`` and called in every step of :meth:`sdpd.Simulation.run`, in the
+order of the list: ``before_drift(sim)`` before the integrator's first half, ``after_drift(sim)``
+after the step counter and the time advanced and before the neighbour update.
+"""
+from __future__ import annotations
+
+import abc
+
+__all__ = ["DriftHook"]
+
+
+class DriftHook(abc.ABC):
+    """Base of the boundaries that act around the drift."""
+
+    def before_drift(self, sim) -> None:
+        """Called before the drift (default: nothing)."""
+
+    @abc.abstractmethod
+    def after_drift(self, sim) -> None:
+        """Called after the drift, with ``sim.step`` and ``sim.time`` already advanced."""
