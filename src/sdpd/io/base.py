@@ -90,7 +90,7 @@ def particle_field(sim, name, order):
     if name == "type":
         return st.type[order]
     if name == "density":
-        d = getattr(sim, "density", None)
+        d = sim.density
         if d is None or d.shape[0] != st.N:
             return np.full(st.N, np.nan)
         return (st.mass * d)[order]

@@ -11,10 +11,13 @@ Conventions of the written frames:
   of every frame is the same particle; the ids are stored as the per-particle log quantity
   ``log/particles/id`` (int64).
 * ``log/particles/density``: the SPH mass density rho_i = m_i d_i (d_i = sum_j W_ij, self term
-  included; spec Sec. 1) at the frame's step.
-* ``log/particles/<name>``: every per-particle extra of the state (``state.extra``, e.g.
-  ``temperature``, ``internal_energy`` of the thermal models), float64, sorted by id, unless
-  the writer's ``fields`` leaves it out.
+  included) at the frame's step.
+* ``log/particles/<name>``: every per-particle field of the state (``state.extra``, declared as
+  :class:`sdpd.fields.Field`: the internal energy ``U`` or entropy ``S`` of thermal models, a
+  vector as (N, 3), a symmetric tensor as (N, 6), an index as int64), sorted by id, unless the
+  writer's ``fields`` leaves it out.
+* ``bonds/*`` and ``angles/*``: the state's topology (:mod:`sdpd.topology`), members as
+  indices of the frame's id-sorted rows, with their types (OVITO draws the bonds).
 * ``log/sdpd/<quantity>``: the scalar thermo quantities of :meth:`sdpd.Simulation.thermo`
   (time, kT, P_total, ...), one float64 each, so ``gsd.hoomd.read_log`` gives time series.
 """
@@ -74,7 +77,18 @@ def make_frame(sim, thermo: bool = True, precision: str = "single", fields=None)
     frame.particles.types = list(st.type_names)
     frame.particles.image = image
     frame.log["particles/id"] = st.id[order]
-    d = getattr(sim, "density", None)
+    topo = st.topology
+    if topo.groups():  # members as indices of this frame (sorted by id): the ids' ranks
+        rank = np.empty(st.N, np.int64)
+        rank[order] = np.arange(st.N)
+        for group in topo.groups():
+            data = frame.bonds if group == "bonds" else frame.angles
+            members = rank[st.rows_of(topo.ids(group))]
+            data.N = members.shape[0]
+            data.group = members.astype(np.uint32)
+            data.typeid = topo.types(group).astype(np.uint32)
+            data.types = list(topo.type_names(group))
+    d = sim.density
     if d is not None and (fields is None or "density" in fields):
         frame.log["particles/density"] = (st.mass * d)[order]
     for name in st.extra:
