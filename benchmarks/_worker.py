@@ -19,7 +19,7 @@ import os  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
 
-# The benchmark case (shared/peers/lammps/sdpd3d.in): Lucy kernel with support rc = 3 Delta,
+# The benchmark case (benchmarks/lammps/sdpd3d.in): Lucy kernel with support rc = 3 Delta,
 # Tait gamma = 7, rho0 = 1, c0 = 10, eta = 1, kT = 0.01, Delta = 1, dt = 0.01.
 CASE = dict(rc=3.0, rho0=1.0, c0=10.0, gamma=7.0, eta=1.0, kT=0.01, spacing=1.0, dt=0.01)
 LATTICE = {2: "square", 3: "sc"}

@@ -1,12 +1,12 @@
 #!/usr/bin/env python
 """Benchmark of classical DPD on the sdpd engine side by side with LAMMPS ``pair_style dpd``
-(issue 4, "Benchmark"; target: <= 1/3 of LAMMPS's time per particle-step).
+(target: <= 1/3 of LAMMPS's time per particle-step).
 
     python benchmarks/bench_dpd.py                 # L = 32 (N = 98,304), 1 and 2 threads/ranks
     python benchmarks/bench_dpd.py --L 20 --threads 1 --steps 100 --repeats 3
     python benchmarks/bench_dpd.py --no-lammps --skins auto,0,0.2,0.5
 
-Case (the deck shared/peers/lammps/dpd3d.in): Groot-Warren DPD, rho = 3, r_c = 1, a = 25,
+Case (the deck benchmarks/lammps/dpd3d.in): Groot-Warren DPD, rho = 3, r_c = 1, a = 25,
 gamma = 4.5, k_B T = 1, dt = 0.04, velocity Verlet (lambda = 1/2), random start.  Both codes relax
 the random start (LAMMPS ``neq`` steps, sdpd the same number), then time ``repeats`` blocks of
 ``steps`` steps (wall clock).  LAMMPS runs on R MPI ranks (pair dpd, newton on) at each skin of
@@ -37,7 +37,7 @@ sys.path.insert(0, HERE)
 
 import lammps_peer  # noqa: E402
 
-DECKS = [os.path.join(os.path.dirname(REPO), "shared", "peers", "lammps", "dpd3d.in")]
+DECKS = [os.path.join(REPO, "benchmarks", "lammps", "dpd3d.in")]
 
 
 def sdpd_worker(L, steps, repeats, neq, skin, seed=1, cell_walk=None):
@@ -61,7 +61,7 @@ def sdpd_worker(L, steps, repeats, neq, skin, seed=1, cell_walk=None):
             "cell_walk": sim.engine.cell_walk,
             "us_per_particle_step": statistics.median(per), "repeats_us": per,
             "builds_per_step": (builds - builds0) / (steps * repeats) if builds is not None else None,
-            "T": sdpd.analysis.observables.kinetic_temperature(sim.state)}
+            "T": sim.thermo()["kT"]}
 
 
 def run_sdpd(L, steps, repeats, neq, skin, threads, timeout, cell_walk=None):
@@ -93,7 +93,14 @@ def main(argv=None):
     ap.add_argument("--no-lammps", action="store_true")
     ap.add_argument("--timeout", type=float, default=1800.0)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--against", default=None, metavar="REV",
+                    help="instead of LAMMPS, time the code of git commit REV against the working tree, "
+                         "alternating --rounds times (benchmarks/_commits.py)")
     a = ap.parse_args(argv)
+    if a.against:
+        import _commits
+        return _commits.compare(a.against, "dpd", [dict(L=a.L, steps=a.steps, repeats=a.repeats, neq=a.neq)],
+                                [int(t) for t in a.threads.split(",")], a.rounds, a.timeout, a.out)
     threads = [int(t) for t in a.threads.split(",")]
     skins = [None if s.strip() == "auto" else float(s) for s in a.skins.split(",")]
     lammps_skins = [float(s) for s in a.lammps_skins.split(",")]
@@ -106,7 +113,7 @@ def main(argv=None):
         inst, note = lammps_peer.find_lammps(a.lammps_venv)
         deck = next((d for d in DECKS if os.path.exists(d)), None)
         if inst is None or deck is None:
-            res["lammps_note"] = note if inst is None else "deck shared/peers/lammps/dpd3d.in not found"
+            res["lammps_note"] = note if inst is None else "deck benchmarks/lammps/dpd3d.in not found"
             print("LAMMPS:", res["lammps_note"])
             inst = None
     for rnd in range(a.rounds):

@@ -1,11 +1,11 @@
 #!/usr/bin/env python
-"""Benchmark of the sdpd engine side by side with LAMMPS (issue 2, "Benchmark").
+"""Benchmark of the sdpd engine side by side with LAMMPS.
 
     python benchmarks/bench_engine.py --quick          # ~2 min: N = 27,000 (3D) and 40,000 (2D)
     python benchmarks/bench_engine.py                  # ~10 min idle: adds N = 110,592 and 10^6
     python benchmarks/bench_engine.py --lammps-venv /work/lammps-venv --threads 1,2
 
-Case (the deck shared/peers/lammps/sdpd3d.in): isothermal SDPD, Lucy kernel with support
+Case (the deck benchmarks/lammps/sdpd3d.in): isothermal SDPD, Lucy kernel with support
 rc = 3 Delta, Tait gamma = 7, rho0 = 1, c0 = 10, eta = 1, kT = 0.01, Delta = 1, dt = 0.01, simple
 cubic lattice (square lattice in 2D). Verlet skin: each code its own default (sdpd 0.05 rc = 0.15,
 the deck 0.1 rc = 0.3).
@@ -38,8 +38,7 @@ import lammps_peer  # noqa: E402
 
 WORKER = os.path.join(HERE, "_worker.py")
 LAMMPS_DECKS = {
-    3: [os.path.join(os.path.dirname(REPO), "shared", "peers", "lammps", "sdpd3d.in"),
-        os.path.join(HERE, "lammps", "sdpd3d.in")],
+    3: [os.path.join(HERE, "lammps", "sdpd3d.in")],
     2: [os.path.join(HERE, "lammps", "sdpd2d.in")],
 }
 
@@ -183,12 +182,21 @@ def main(argv=None):
                     help="comma-separated numba thread counts = LAMMPS MPI ranks (default 1,2)")
     ap.add_argument("--lammps-venv", default=None,
                     help="virtual environment holding `pip install \"lammps[mpi]\"` (else $SDPD_LAMMPS_VENV)")
-    ap.add_argument("--lammps-deck", default=None, help="3D LAMMPS deck (default shared/peers/lammps/sdpd3d.in)")
+    ap.add_argument("--lammps-deck", default=None, help="3D LAMMPS deck (default benchmarks/lammps/sdpd3d.in)")
     ap.add_argument("--no-lammps", action="store_true", help="skip the LAMMPS rows")
     ap.add_argument("--no-startup", action="store_true", help="skip the cold/warm start measurement")
     ap.add_argument("--out", default=None, help="JSON output path (default benchmarks/results/bench-<date>.json)")
     ap.add_argument("--timeout", type=float, default=900.0, help="seconds allowed per subprocess (default 900)")
+    ap.add_argument("--against", default=None, metavar="REV",
+                    help="instead of LAMMPS, time the code of git commit REV against the working tree, "
+                         "alternating --rounds times (benchmarks/_commits.py)")
+    ap.add_argument("--rounds", type=int, default=3, help="alternations old/new with --against (default 3)")
     args = ap.parse_args(argv)
+    if args.against:
+        import _commits
+        cases = [dict(dim=d, n=n, warmup=w, steps=s, repeats=r)
+                 for d, n, w, s, r in (args.cases or PROFILES["quick" if args.quick else "default"])]
+        return _commits.compare(args.against, "engine", cases, args.threads, args.rounds, args.timeout, args.out)
 
     cases = args.cases or PROFILES["quick" if args.quick else "default"]
     profile = "custom" if args.cases else ("quick" if args.quick else "default")

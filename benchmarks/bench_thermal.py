@@ -1,10 +1,10 @@
-"""Cost of non-isothermal SDPD against isothermal SDPD and DPD on the same particles (issue 3).
+"""Cost of non-isothermal SDPD against isothermal SDPD and DPD on the same particles.
 
 Every model runs on the same 3D system (simple cubic start, Delta = 1, rho0 = 1, N = n^3, Lucy
 rc = 3 Delta, ~53 pairs per particle within rc, noise on), in a fresh process per model and
 thread count, timed after warm-up over ``--steps`` steps, median of ``--repeats``.  Reported:
 microseconds per particle-step, nanoseconds per pair-step (pairs within rc), and the ratios
-that issue 3 asks for:
+that matter:
 
 * energy form / isothermal SDPD per particle-step (target <= 1.5);
 * review Table 1 (Sec. 9): SDPD's per-pair force cost within 2x of the simplest form, DPD (here

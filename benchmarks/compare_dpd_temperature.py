@@ -1,6 +1,6 @@
 #!/usr/bin/env python
 """DPD kinetic temperature against the time step, sdpd and LAMMPS ``pair_style dpd`` in one run
-(issue 4: "T_kin at dt = 0.01 within 0.5% of k_BT; at dt = 0.04 no worse than LAMMPS's +2.8%").
+(targets: T_kin at dt = 0.01 within 0.5% of k_BT; at dt = 0.04 no worse than LAMMPS's +2.8%).
 
     python benchmarks/compare_dpd_temperature.py --dts 0.01,0.04 --seeds 1-4
     python benchmarks/compare_dpd_temperature.py --dts 0.01 --seeds 1-8 --lams 0.5,0.65 --no-lammps

@@ -17,7 +17,7 @@ SAMPLE = 5
 
 def run(measure, corrections, dt, steps, seed):
     # 10 x 10 square lattice, Delta = 1, m = 1, rc = 3 Delta; ideal-gas particles of N_m = 2
-    # molecules with c_v = 5/2: C = 5 k_B (spec Sec. 13.2)
+    # molecules with c_v = 5/2: C = 5 k_B (docs/thermal.md)
     st = sdpd.fluid_state("square", 10, spacing=1.0, rho0=1.0, kT=1.0, seed=5)
     rel = sdpd.IdealGasParticle(molecular_mass=0.5, cv=2.5, kB=1.0)
     model = sdpd.ThermalSDPD(sdpd.LucyKernel(3.0, 2), rel, eta=0.5, kappa=0.5, kB_corrections=corrections,

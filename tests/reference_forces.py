@@ -1,20 +1,20 @@
-"""Independent O(N^2) numpy implementation of isothermal SDPD (SDPD-spec Sec. 3, 4.1, 5.1-5.3).
+"""Independent O(N^2) numpy implementation of isothermal SDPD (docs/model.md).
 
 Written from the spec, not from the engine: kernels from the table and derivative forms of spec
-Sec. 3, the EOS laws of spec Sec. 4.1, the viscous coefficients and forces of spec Sec. 5.1, the
-random-force constructions (A) and (C) of spec Sec. 5.2 and the per-pair algorithm of spec
+Sec. 3, the EOS laws of docs/model.md, the viscous coefficients and forces of docs/model.md, the
+random-force constructions (A) and (C) of docs/model.md and the per-pair algorithm of spec
 Sec. 5.3.  All pairs are found by an explicit minimum-image double loop (``np.triu_indices``).
 
 The only things taken from the package are the pair random numbers, which must be the same draws
-to compare forces to round-off (spec Sec. 5.3, 11.6):
+to compare forces to round-off (docs/model.md):
 
 * key of the unordered pair at a step: ``sdpd.physics.noise.pair_key(seed, step, id_i, id_j, 0)``;
 * three unit-variance numbers: ``sdpd.physics.noise.normal3(key, dist)``;
 * vector construction (C): the particle with the lower global id receives +xi, the other -xi
-  (xi is antisymmetric so that dp~_ji = -dp~_ij; spec Sec. 5.2);
+  (xi is antisymmetric so that dp~_ji = -dp~_ij; docs/model.md);
 * matrix construction (A): the first triple is (W_xx, W_yy, W_xy sqrt 2) of the symmetric matrix
   W^S, and in 3D a second triple ``normal3(subkey(key, 1), dist)`` gives (W_zz, W_xz sqrt 2,
-  W_yz sqrt 2) -- off-diagonal entries of W^S = (W + W^T)/2 have variance 1/2 (spec Sec. 5.2 (B)).
+  W_yz sqrt 2) -- off-diagonal entries of W^S = (W + W^T)/2 have variance 1/2 (docs/model.md (B)).
 """
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ import numpy as np
 from sdpd.physics import eos as _eos
 from sdpd.physics import noise as _noise
 
-# ----------------------------------------------------------------------------- kernels (spec Sec. 3)
+# ----------------------------------------------------------------------------- kernels (docs/model.md)
 # name -> (h / rc, {D: N_D}); W = N_D / h^D f(s), s = r / h.
 KERNEL_TABLE = {
     "lucy": (1.0, {2: 5.0 / math.pi, 3: 105.0 / (16.0 * math.pi)}),
@@ -38,7 +38,7 @@ KERNEL_TABLE = {
 
 
 def _shape(name, s):
-    """(f(s), -f'(s)/s) of the spec Sec. 3 table; s = r/h as a numpy array."""
+    """(f(s), -f'(s)/s) of the docs/model.md table; s = r/h as a numpy array."""
     s = np.asarray(s, dtype=np.float64)
     f = np.zeros_like(s)
     g = np.zeros_like(s)
@@ -68,7 +68,7 @@ def _shape(name, s):
         a = s[m3]
         f[m3] = (3 - a) ** 5
         g[m3] = 5 * (3 - a) ** 4 / a
-    elif name == "wendland_c2":  # (1-s)^4 (1+4s) ; W' = -20 s (1-s)^3 (spec Sec. 3, Mirheo form)
+    elif name == "wendland_c2":  # (1-s)^4 (1+4s) ; W' = -20 s (1-s)^3 (docs/model.md, Mirheo form)
         m = s < 1
         t = 1 - s[m]
         f[m] = t ** 4 * (1 + 4 * s[m])
@@ -89,7 +89,7 @@ def _shape(name, s):
 
 
 def kernel_WF(name, dim, rc, r):
-    """(W(r), F(r) = -W'(r)/r) for a kernel of the spec Sec. 3 table with support ``rc``."""
+    """(W(r), F(r) = -W'(r)/r) for a kernel of the docs/model.md table with support ``rc``."""
     h_over_rc, norms = KERNEL_TABLE[name]
     h = rc * h_over_rc
     nd = norms[dim]
@@ -99,9 +99,9 @@ def kernel_WF(name, dim, rc, r):
     return np.where(inside, nd / h ** dim * f, 0.0), np.where(inside, nd / h ** (dim + 2) * g, 0.0)
 
 
-# ----------------------------------------------------------------------------- EOS (spec Sec. 4.1)
+# ----------------------------------------------------------------------------- EOS (docs/model.md)
 def pressure(eos, rho):
-    """P(rho) from the spec Sec. 4.1 laws, re-implemented; unknown laws fall back to ``eos``."""
+    """P(rho) from the docs/model.md laws, re-implemented; unknown laws fall back to ``eos``."""
     rho = np.asarray(rho, dtype=np.float64)
     if isinstance(eos, _eos.TaitEOS):
         B = eos.rho0 * eos.c0 ** 2 / eos.gamma
@@ -127,7 +127,7 @@ def all_pairs(L, dim, x, rc):
 
 
 def density(state, name, rc):
-    """d_i = sum_j W_ij including the self term W(0) (spec Sec. 1)."""
+    """d_i = sum_j W_ij including the self term W(0) (docs/model.md)."""
     dim = state.dim
     i, j, _, r = all_pairs(state.box.L, dim, state.x, rc)
     W, _ = kernel_WF(name, dim, rc, r)
@@ -164,12 +164,12 @@ def _noise_vectors(seed, step, idi, idj, dim, dist, construction):
 
 
 def viscous_coefficients(eta, zeta, dim):
-    """a = (D+2) eta/D - zeta, b = (D+2)[zeta + (D-2) eta/D] (spec Sec. 5.1)."""
+    """a = (D+2) eta/D - zeta, b = (D+2)[zeta + (D-2) eta/D] (docs/model.md)."""
     return (dim + 2) * eta / dim - zeta, (dim + 2) * (zeta + (dim - 2) * eta / dim)
 
 
 def reference_forces(state, model, step, dt, seed, v=None):
-    """Forces of isothermal SDPD on every particle by an O(N^2) pair search (spec Sec. 5.3).
+    """Forces of isothermal SDPD on every particle by an O(N^2) pair search (docs/model.md).
 
     Returns a dict with ``d`` (number densities), ``fC``, ``fD``, ``fR`` (N, 3) conservative,
     dissipative and random forces, ``f`` their sum, and ``virial`` (3, 3, 3): per category

@@ -1,5 +1,5 @@
-"""Exact conservation laws (spec Sec. 13.13): linear momentum with noise, and the Hamiltonian
-H = KE + sum_i Psi(V_i) of the friction- and noise-free dynamics (spec Sec. 5.4) to O(dt^2)."""
+"""Exact conservation laws (docs/thermal.md): linear momentum with noise, and the Hamiltonian
+H = KE + sum_i Psi(V_i) of the friction- and noise-free dynamics (docs/model.md) to O(dt^2)."""
 import numpy as np
 import pytest
 
@@ -35,7 +35,7 @@ class _Recorder:
                                               (3, 6, "matrix", "gaussian"), (2, 12, "vector", "uniform")])
 def test_momentum_conserved_with_noise(dim, n, noise, dist):
     """sum_i m_i v_i is constant to round-off over 1000 noisy steps (unequal masses, neighbour-list
-    rebuilds), spec Sec. 13.13.
+    rebuilds), docs/thermal.md
 
     Normalisation: |P(t) - P(0)| / sum_i m_i |v_i|.  Each step adds round-off of order
     eps |m v_i| per particle with random sign, so after n steps the change is ~ eps sqrt(N n) p_typ
@@ -72,7 +72,7 @@ def _energy_error(dim, n, dt, t_end, unequal):
 
 @pytest.mark.parametrize("dim,n,t_end,unequal", [(2, 12, 1.0, False), (3, 7, 0.4, True)])
 def test_hamiltonian_conserved_to_second_order(dim, n, t_end, unequal):
-    """eta = 0, kT = 0: velocity Verlet conserves H = KE + sum_i Psi(V_i) (spec Sec. 5.4) up to a
+    """eta = 0, kT = 0: velocity Verlet conserves H = KE + sum_i Psi(V_i) (docs/model.md) up to a
     bounded O(dt^2) error, so halving dt divides max|H(t) - H(0)| (and its standard deviation) over
     the same time window by 4.
 

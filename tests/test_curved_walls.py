@@ -1,4 +1,4 @@
-"""Cylinder and sphere walls of frozen particles (sdpd.boundaries.curved; spec Sec. 12): lattice cut,
+"""Cylinder and sphere walls of frozen particles (sdpd.boundaries.curved; docs/walls-and-flows.md): lattice cut,
 rigid motion, reflection, no crossing under noise, Taylor-Couette and pipe Poiseuille flow.
 
 Flow tests are in lattice units: Delta = 1, rho0 = 1, Lucy rc = 3 Delta, Tait c0 = 10, eta = 5
@@ -178,7 +178,7 @@ def test_taylor_couette_profile_2d():
 def test_taylor_couette_resolution():
     """Halving Delta (R1 = 16, R2 = 40 spacings, rc = 3 Delta): the L2 error falls from 2.5%
     to 0.9% (observed order ~1.4); the torque on the outer cylinder is 4 pi eta B within 3%; on
-    the inner one ER-SDPD's non-symmetric stress eta grad v (spec Sec. 9.1; 2D, b = 0) predicts
+    the inner one ER-SDPD's non-symmetric stress eta grad v (docs/model.md; 2D, b = 0) predicts
     2 pi eta (A R1^2 - B), i.e. (R1^2 + R2^2)/(2 R2^2) = 0.58 of the Navier-Stokes value."""
     e1 = _couette_profile(1)[0]
     e2, ratio, t_out, t_in, walls = _couette_profile(2)

@@ -1,7 +1,7 @@
-"""Why driven flows with thermal noise come out slow (issue 5; docs/walls-and-flows.md,
+"""Why driven flows with thermal noise come out slow (docs/walls-and-flows.md,
 "Thermal noise and the effective viscosity"): the particle arrangement, not the noise.
 
-Reverse Poiseuille (spec Sec. 13.7) with the parameters of the built-in case
+Reverse Poiseuille (docs/walls-and-flows.md) with the parameters of the built-in case
 ``reverse_poiseuille2d`` (12 x 40 Delta, Lucy rc = 3 Delta, Tait c0 = 10, eta = 5, g = 0.045,
 dt = 0.02), deterministic (kT = 0), started from the analytic profile, twice:
 

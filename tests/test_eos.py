@@ -1,4 +1,4 @@
-"""Equations of state (spec Sec. 4.1): Tait slope, free energy Psi with -dPsi/dV = P(m/V), CustomEOS."""
+"""Equations of state (docs/model.md): Tait slope, free energy Psi with -dPsi/dV = P(m/V), CustomEOS."""
 import math
 
 import numpy as np
@@ -14,7 +14,7 @@ def _central(f, x, h):
 
 @pytest.mark.parametrize("rho0,c0,gamma,pb", [(1.0, 10.0, 7.0, 0.0), (2.5, 3.0, 4.0, 0.7)])
 def test_tait_slope_and_values(rho0, c0, gamma, pb):
-    """P = B[(rho/rho0)^gamma - 1] + P_b, B = rho0 c0^2/gamma, so dP/drho(rho0) = c0^2 (spec Sec. 4.1)."""
+    """P = B[(rho/rho0)^gamma - 1] + P_b, B = rho0 c0^2/gamma, so dP/drho(rho0) = c0^2 (docs/model.md)."""
     e = TaitEOS(rho0=rho0, c0=c0, gamma=gamma, background_pressure=pb)
     assert e.B == pytest.approx(rho0 * c0 ** 2 / gamma, rel=1e-15)
     assert e.pressure(rho0) == pytest.approx(pb, abs=1e-13 * e.B)
@@ -45,7 +45,7 @@ EOSES = [
 @pytest.mark.parametrize("eos", EOSES, ids=repr)
 @pytest.mark.parametrize("m", [1.0, 0.37])
 def test_free_energy_derivative_is_minus_pressure(eos, m):
-    """-dPsi/dV = P(m/V) (spec Sec. 4.1), by central differences at several volumes."""
+    """-dPsi/dV = P(m/V) (docs/model.md), by central differences at several volumes."""
     V0 = m / eos.rho0
     for V in V0 * np.array([0.8, 0.95, 1.0, 1.1, 1.4]):
         h = 1e-5 * V
@@ -69,7 +69,7 @@ def _user_pressure(rho):
 
 
 def test_custom_eos_equals_python_function():
-    """CustomEOS compiles the user's P(rho); its values are the Python function's (spec Sec. 4.1)."""
+    """CustomEOS compiles the user's P(rho); its values are the Python function's (docs/model.md)."""
     e = CustomEOS(_user_pressure, rho0=1.0)
     rho = np.linspace(0.5, 1.7, 37)
     expect = np.array([_user_pressure(float(x)) for x in rho])

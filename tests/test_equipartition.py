@@ -1,6 +1,6 @@
-"""Equipartition and resolution independence of the temperature (spec Sec. 13.1; review Eq. (8)).
+"""Equipartition and resolution independence of the temperature (docs/model.md; review Eq. (8)).
 
-The stationary measure of isothermal SDPD is exp(-H/k_B T) (spec Sec. 5.4), so the velocities
+The stationary measure of isothermal SDPD is exp(-H/k_B T) (docs/model.md), so the velocities
 are Maxwellian whatever the configuration: k_B T_kin = sum m_i v_i^2 / (D (N-1)) = k_B T and
 <v_i^2> = D k_B T / m_i = D k_B T / (rho0 V_i), for every resolution Delta at fixed physical
 parameters.  Each run below keeps rho0, eta, c0, k_B T and the box fixed and changes Delta
@@ -21,10 +21,10 @@ Tolerances
   sigma^2 = 2 tau_int Var/n with Var = 2/(D (N-1)) per sample and tau_int measured beforehand
   (0.3, 0.06, 0.2, 0.05 time units for the four cases below): sigma ~ 0.1-0.14%.
 * Assertion: |T_kin/T - 1| < 4 sigma, and 4 sigma <= 1% is asserted too, so that the test
-  keeps its power (a 1% noise-amplitude error, or the 10/9 FDT mismatch of spec Sec. 16 item 6,
+  keeps its power (a 1% noise-amplitude error, or the 10/9 FDT mismatch of docs/architecture.md item 6,
   fails it).  With fixed seeds the test is deterministic; for a correct code the chance that
   any of the four runs falls outside 4 sigma is ~2.5e-4.
-* Time-step bias: velocity Verlet (spec Sec. 11.2) biases T_kin by O(dt) (LAMMPS, same
+* Time-step bias: velocity Verlet (docs/model.md) biases T_kin by O(dt) (LAMMPS, same
   deck: 0.9982 +- 0.0009 at dt = 0.01, 0.9914 at dt = 0.025).  We keep dt gamma and c0 dt/Delta
   at most their values of the coarse dt = 0.01 run (gamma ~ nu/rc^2 is the pair friction
   rate, so dt scales as Delta^2 in 3D; in 2D the fine run uses dt = 0.005, the coarse value of
@@ -54,7 +54,7 @@ from sdpd.analysis.observables import kinetic_temperature
 
 RHO0, ETA, C0, KT = 1.0, 1.0, 10.0, 0.01
 SAMPLE = 2          # record every SAMPLE steps
-# sound attenuation Gamma_L = 2 (1 - 1/D) eta / (2 rho0) (zeta = 0; spec Sec. 13.4)
+# sound attenuation Gamma_L = 2 (1 - 1/D) eta / (2 rho0) (zeta = 0; docs/model.md)
 GAMMA_L = {D: (1.0 - 1.0 / D) * ETA / RHO0 for D in (2, 3)}
 
 # (dim, Delta) -> (lattice, cells per side, dt, equilibration time, sampling time); box L fixed

@@ -1,4 +1,4 @@
-"""The review's experiments (issue 4) in their reduced (--quick) size: each runs, writes its PNG
+"""The review's experiments in their reduced (--quick) size: each runs, writes its PNG
 and JSON, and shows the qualitative result the review argues for.
 
 * resolution: SDPD's measured nu within 5% of the input at Delta, Delta/sqrt2, Delta/2 (measured
@@ -23,7 +23,7 @@ from sdpd.experiments.pairing import markdown_table as pairing_markdown, table a
 
 
 def test_water_example_matches_review():
-    """Review Sec. 4 / spec Sec. 13.1: per-component 6.4e-11 m/s at V = 1e-3 m^3, 2.03 m/s at 1e-24."""
+    """Review Sec. 4 / docs/model.md: per-component 6.4e-11 m/s at V = 1e-3 m^3, 2.03 m/s at 1e-24."""
     rows = {r[0]: r[3] for r in water_table((1e-3, 1e-24))}
     assert rows[1e-3] == pytest.approx(6.41e-11, rel=2e-3)
     assert rows[1e-24] == pytest.approx(2.027, rel=2e-3)

@@ -1,5 +1,5 @@
 """Built-in flow cases, the [walls] / [flow] / [profile] case tables, `sdpd run` writing
-profile.csv, and `sdpd resolution` (issue 5; docs/walls-and-flows.md).
+profile.csv, and `sdpd resolution` (docs/walls-and-flows.md).
 
 Short runs only (tens of steps): these check the wiring, not the physics, which
 tests/test_poiseuille.py and tests/test_lees_edwards.py check on the same objects.

@@ -1,4 +1,4 @@
-"""Isothermal SDPD forces (spec Sec. 5.1-5.3): hand calculation, random-force covariance,
+"""Isothermal SDPD forces (docs/model.md): hand calculation, random-force covariance,
 antisymmetry, and the engine against the independent O(N^2) reference (tests/reference_forces.py).
 """
 import math
@@ -44,7 +44,7 @@ def test_two_particles_3d_by_hand():
     """Lucy rc = 1, r = 0.5 along e = (2,3,6)/7, m = 0.4, Tait rho0 = c0 = 1, gamma = 7, eta = 0.8, kT = 0.
 
     Spec Sec. 3 (Lucy 3D): W(0) = N3 = 105/(16 pi) = 2.0889086280811, W(0.5) = N3 (1 + 1.5) 0.5^3
-      => d = W(0) + W(r) = 1.3125 N3 = 2.7416925743565 for both particles (spec Sec. 1, self term).
+      => d = W(0) + W(r) = 1.3125 N3 = 2.7416925743565 for both particles (docs/model.md, self term).
     Spec Sec. 4.1: rho = m d = 1.0966770297426, P = (1/7)(rho^7 - 1) = 0.12969725236357.
     Spec Sec. 3: F(0.5) = 315/(4 pi) (1 - 0.5)^2 = 6.2667258842434.
     Spec Sec. 5.1: f^C_0 = (P/d^2 + P/d^2) F r_01 = 2 * 0.017254137873596 * F * 0.5 e
@@ -75,7 +75,7 @@ def test_two_particles_3d_by_hand():
     f = _by_id(sim.state, sim.f)
     assert np.allclose(f[0], fC + fD, rtol=1e-13, atol=1e-15)
     assert np.array_equal(f[1], -f[0])
-    # virial split by category (spec Sec. 13.1 pressure tensor): r_01 f_01^T
+    # virial split by category (docs/model.md pressure tensor): r_01 f_01^T
     r01 = 0.5 * E3
     assert np.allclose(sim.engine.virial[0], np.outer(r01, fC), rtol=1e-13, atol=1e-16)
     assert np.allclose(sim.engine.virial[1], np.outer(r01, fD), rtol=1e-13, atol=1e-16)
@@ -88,7 +88,7 @@ def test_two_particles_2d_by_hand_with_bulk_viscosity():
     Spec Sec. 5.1 in D = 2: a = (D+2) eta/D - zeta = 2 eta - zeta = 1.3, b = (D+2)(zeta + 0) = 1.2
     (the LAMMPS 3D form would give a = b = 4/3 here).  d = (5/pi) 1.3125 = 2.0889086280811,
     rho = 0.4 d = 0.83556345123245, P = 4 (rho - 1) = -0.65774619507021 (tension: attractive),
-    F = 60/pi (0.5)^2 = 4.7746482927569 (spec Sec. 3).
+    F = 60/pi (0.5)^2 = 4.7746482927569 (docs/model.md).
     """
     e = np.array([0.6, 0.8, 0.0])
     st = _pair_state(2, 0.5 * e, v0=np.array([0.2, 0.1, 0]), v1=np.array([0.0, -0.1, 0]))
@@ -114,7 +114,7 @@ def test_two_particles_2d_by_hand_with_bulk_viscosity():
 @pytest.mark.parametrize("dist", ["uniform", "gaussian"])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_two_particle_random_force_deterministic_value(dim, dist):
-    """Construction (C), spec Sec. 5.2-5.3: f^R on the lower id is
+    """Construction (C), docs/model.md: f^R on the lower id is
     sqrt(2 kT g/dt) [sqrt(a+b) (e.xi) e + sqrt(a) (xi - (e.xi) e)] with xi = normal3(pair_key(seed, step,
     lo, hi, 0)); the other particle gets exactly minus that."""
     e = E3.copy() if dim == 3 else np.array([0.6, 0.8, 0.0])
@@ -159,7 +159,7 @@ def _dimer_lattice(dim, sep, n, rc):
     ("matrix", 2, "gaussian"), ("vector", 3, "uniform"),
 ])
 def test_random_force_covariance(noise, dim, dist):
-    """FDT, spec Sec. 5.2: <f^R f^R^T> = (2 kT/dt) g (a I + b e e^T), mean 0, for both constructions,
+    """FDT, docs/model.md: <f^R f^R^T> = (2 kT/dt) g (a I + b e e^T), mean 0, for both constructions,
     with a != b (zeta > 0) so that construction (A) is tested beyond the LAMMPS a = b shortcut.
 
     Samples: 6^D or 12^2 isolated dimers x 150 steps (n = 32400 / 21600 draws).  Each covariance
@@ -200,7 +200,7 @@ def test_random_force_covariance(noise, dim, dist):
     Chat = prod.mean(0)
     se = prod.std(0) / math.sqrt(n)
     assert np.all(np.abs(Chat - C) < 5 * se), (Chat - C) / se
-    # the parallel/perpendicular split of spec Sec. 5.2 (C): s_par^2 = 2kT(a+b)g, s_perp^2 = 2kT a g
+    # the parallel/perpendicular split of docs/model.md (C): s_par^2 = 2kT(a+b)g, s_perp^2 = 2kT a g
     # (relative SE of a variance is sqrt((kurtosis - 1)/n) <= sqrt(2/n): the components are linear
     # combinations of independent unit-variance numbers of kurtosis <= 3)
     par = X @ ed
@@ -243,7 +243,7 @@ def test_pair_antisymmetry_in_many_orientations(noise, dim):
 @pytest.mark.parametrize("noise", ["vector", "matrix"])
 def test_pair_force_independent_of_owner(noise):
     """The same pair shifted across the periodic boundary changes which particle the half list
-    makes "i" (cell order flips); forces per id must agree, noise included (spec Sec. 5.3)."""
+    makes "i" (cell order flips); forces per id must agree, noise included (docs/model.md)."""
     k = sdpd.LucyKernel(rc=1.0, dim=3)
     model = sdpd.IsothermalSDPD(k, sdpd.TaitEOS(rho0=1.0, c0=1.0), eta=0.9, kT=0.4, noise=noise)
     sep = 0.45 * E3
@@ -260,7 +260,7 @@ def test_pair_force_independent_of_owner(noise):
 
 @pytest.mark.parametrize("noise", ["vector", "matrix"])
 def test_total_force_vanishes(noise):
-    """sum_i f_i = 0 to round-off with all three parts (pairwise antisymmetric forces, spec Sec. 13.13)."""
+    """sum_i f_i = 0 to round-off with all three parts (pairwise antisymmetric forces, docs/thermal.md)."""
     st = _jittered(3, 7, seed=5)
     model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=2.5, dim=3), sdpd.TaitEOS(rho0=1.0, c0=5.0),
                                 eta=1.0, kT=0.5, noise=noise)
@@ -303,7 +303,7 @@ def _rel(a, b):
 
 @pytest.mark.parametrize("dim,kname,noise,dist", CASES)
 def test_engine_equals_brute_force_reference(dim, kname, noise, dist):
-    """Cell-list engine forces = O(N^2) reference to 1e-12 of max |f| (issue 2), random positions,
+    """Cell-list engine forces = O(N^2) reference to 1e-12 of max |f|, random positions,
     unequal masses, noise on; densities and the per-category virial too; then again after a few
     steps (neighbour-list rebuilds, re-sorted state) at another step number and velocities."""
     st = _jittered(dim, 7 if dim == 3 else 14, seed=10 * dim + sorted(KERNELS).index(kname))

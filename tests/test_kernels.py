@@ -1,4 +1,4 @@
-"""Kernels (spec Sec. 3): normalisation, derivative, positivity of F = -W'/r, support, bad input."""
+"""Kernels (docs/model.md): normalisation, derivative, positivity of F = -W'/r, support, bad input."""
 import math
 
 import numpy as np
@@ -21,12 +21,12 @@ def _breaks(k):
 @pytest.mark.parametrize("name", ALL)
 @pytest.mark.parametrize("rc", [1.0, 2.7])
 def test_normalised(name, dim, rc):
-    """int W(|r|) d^D r = 1 (spec Sec. 1): 2 pi int r W dr in 2D, 4 pi int r^2 W dr in 3D."""
+    """int W(|r|) d^D r = 1 (docs/model.md): 2 pi int r W dr in 2D, 4 pi int r^2 W dr in 3D."""
     k = KERNELS[name](rc=rc, dim=dim)
     surf = 2 * math.pi if dim == 2 else 4 * math.pi
     val, err = quad(lambda r: surf * r ** (dim - 1) * float(k.W(r)), 0.0, rc,
                     points=_breaks(k) or None, epsabs=1e-13, epsrel=1e-13, limit=200)
-    # the spec's constants were checked to < 1e-10 by quadrature (spec Sec. 3, Sec. 16 item 1)
+    # the spec's constants were checked to < 1e-10 by quadrature (docs/model.md, Sec. 16 item 1)
     assert abs(val - 1.0) < 1e-10, (name, dim, val)
 
 
@@ -50,7 +50,7 @@ def test_derivative_matches_finite_differences(name, dim):
 @pytest.mark.parametrize("dim", DIMS)
 @pytest.mark.parametrize("name", ALL)
 def test_F_positive_finite_and_compact(name, dim):
-    """F(r) >= 0 on [0, rc) (spec Sec. 1: required), F(0) finite, W = F = 0 for r >= rc."""
+    """F(r) >= 0 on [0, rc) (docs/model.md: required), F(0) finite, W = F = 0 for r >= rc."""
     rc = 2.0
     k = KERNELS[name](rc=rc, dim=dim)
     r = np.linspace(0.0, rc, 20001)[:-1]
@@ -60,7 +60,7 @@ def test_F_positive_finite_and_compact(name, dim):
     assert np.all(W >= 0.0)
     # W is non-increasing (W' = -r F <= 0)
     assert np.all(np.diff(W) <= 1e-15 * W[0])
-    # F(0) is the finite limit of F(r) as r -> 0 (spec Sec. 3)
+    # F(0) is the finite limit of F(r) as r -> 0 (docs/model.md)
     F0 = float(k.F(0.0))
     assert math.isfinite(F0) and F0 > 0
     assert abs(float(k.F(1e-7 * rc)) - F0) < 1e-5 * F0
@@ -84,7 +84,7 @@ def test_compiled_shapes_agree_with_vectorised_methods(name, dim):
 
 
 def test_closed_forms_of_spec():
-    """Spot values from the closed forms in spec Sec. 3 (LAMMPS constants 315/(4 pi), 60/pi)."""
+    """Spot values from the closed forms in docs/model.md (LAMMPS constants 315/(4 pi), 60/pi)."""
     rc, r = 2.0, 0.8
     q = r / rc
     k3 = sdpd.LucyKernel(rc=rc, dim=3)

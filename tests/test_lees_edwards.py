@@ -1,4 +1,4 @@
-"""Lees-Edwards sheared periodic boundaries (spec Sec. 12)."""
+"""Lees-Edwards sheared periodic boundaries (docs/walls-and-flows.md)."""
 import importlib.util
 import os
 import subprocess

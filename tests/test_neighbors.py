@@ -1,4 +1,4 @@
-"""Neighbour search (issue 2 item 6): the cell-list half list equals the O(N^2) brute-force pair set,
+"""Neighbour search: the cell-list half list equals the O(N^2) brute-force pair set,
 in 2D and 3D, for box sizes that give 1, 2, 3 or many cells and slabs; it never misses a pair within
 rc while the Verlet skin criterion holds; bad boxes raise."""
 import numpy as np
@@ -74,7 +74,7 @@ def test_half_list_equals_brute_force_2d(lengths, rc, div):
 
 def test_dense_cluster_is_not_truncated():
     """A cluster much denser than the average fills some cells with hundreds of particles: the
-    list is sized by counting, so no pair is dropped (issue 2: never silently drop a pair)."""
+    list is sized by counting, so no pair is dropped (a pair is never silently dropped)."""
     rng = np.random.default_rng(2)
     box = sdpd.Box([12.0, 12.0, 12.0])
     x = np.concatenate([rng.uniform(0, 12, (500, 3)), 6.0 + rng.normal(0, 0.3, (700, 3))])

@@ -1,4 +1,4 @@
-"""Pair random numbers (spec Sec. 5.3, 11.6): symmetric in (i, j), mean 0, unit variance, uncorrelated
+"""Pair random numbers (docs/model.md): symmetric in (i, j), mean 0, unit variance, uncorrelated
 across steps, pairs, components, seeds and streams; for both distributions.
 
 Tolerances are standard errors of the estimators for n independent draws:

@@ -1,4 +1,4 @@
-"""Driven flows between frozen-particle walls and without walls (spec Secs. 12, 13.6, 13.7).
+"""Driven flows between frozen-particle walls and without walls (docs/walls-and-flows.md).
 
 Poiseuille (deterministic, kT = 0): 2D channel of width H = 30 Delta with rc = 3 Delta
 (rc/H = 0.1), Lucy kernel, Tait c0 = 1 against v_max = 0.01 (Ma = 0.01), Morris walls.
@@ -38,7 +38,7 @@ def _l2(sim, ch, exact):
 
 
 def test_poiseuille_startup_follows_series_solution():
-    """From rest, u(y, t) against the series of spec Sec. 13.6 at t = tau/4, tau/2, tau
+    """From rest, u(y, t) against the series of docs/walls-and-flows.md at t = tau/4, tau/2, tau
     (tau = H^2/(pi^2 nu)): within 5% (relative L2)."""
     sim, ch, g = _poiseuille()
     tau = H * H / (np.pi ** 2 * NU)
@@ -157,7 +157,7 @@ def test_couette_linear_profile_and_wall_stress():
 
 
 def test_reverse_poiseuille_viscosity_within_5_percent():
-    """Periodic 2D box, +-g by halves (spec Sec. 13.7), no walls: fit nu of each half from the
+    """Periodic 2D box, +-g by halves (docs/walls-and-flows.md), no walls: fit nu of each half from the
     profile away from the kinks (one rc each side); eta = rho0 nu within 5%."""
     Lx, Ly, eta, vpk = 10, 40, 1.0, 0.02
     st = sdpd.fluid_state("square", [Lx, Ly], 1.0, 1.0)

@@ -1,4 +1,4 @@
-"""Reproducibility (issue 2, spec Sec. 5.3 / 11.6): same seed => bit-identical trajectory, another seed
+"""Reproducibility (docs/architecture.md, "Determinism"): same seed => bit-identical trajectory, another seed
 differs, and 1 vs 2 numba threads give bit-identical positions and velocities."""
 import numba
 import numpy as np
@@ -46,7 +46,7 @@ def test_same_seed_identical_other_seed_differs(dim):
 @pytest.mark.parametrize("dim,noise,dist", [(3, "vector", "uniform"), (2, "matrix", "gaussian"),
                                             (3, "matrix", "gaussian")])
 def test_thread_count_does_not_change_trajectory(dim, noise, dist):
-    """Bitwise identical after 50 noisy steps with neighbour-list rebuilds (spec Sec. 5.3: pair noise
+    """Bitwise identical after 50 noisy steps with neighbour-list rebuilds (docs/model.md: pair noise
     keyed by global ids; slab colouring gives a fixed summation order)."""
     x1, v1, i1, s1 = _run(dim, seed=23, noise=noise, dist=dist, threads=1)
     x2, v2, i2, s2 = _run(dim, seed=23, noise=noise, dist=dist, threads=2)

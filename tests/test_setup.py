@@ -1,4 +1,4 @@
-"""Set-up helpers (issue 2 item 9) and the time-step helper (spec Sec. 11.1)."""
+"""Set-up helpers and the time-step helper (docs/model.md)."""
 import math
 import warnings
 
@@ -59,7 +59,7 @@ def test_maxwell_boltzmann_zero_momentum_exact_temperature(dim):
     v = sdpd.maxwell_boltzmann(m, 0.7, dim, seed=4)
     p = (m[:, None] * v).sum(0)
     assert np.abs(p).max() < 1e-13 * np.sum(m * np.linalg.norm(v, axis=1))
-    # exact T_kin = sum m v^2 / (D (N - 1)) (spec Sec. 13.1 estimator, total momentum removed)
+    # exact T_kin = sum m v^2 / (D (N - 1)) (docs/model.md estimator, total momentum removed)
     assert np.sum(m[:, None] * v ** 2) / (dim * (len(m) - 1)) == pytest.approx(0.7, rel=1e-12)
     assert np.all(v[:, dim:] == 0)
     # equipartition per particle: <m v_a^2> = kT, within the standard error sqrt(2/n) kT
@@ -83,14 +83,14 @@ def test_lattice_bad_input_raises(bad):
         sdpd.lattice(**bad)
 
 
-# ----------------------------------------------------------------------------- time step (spec Sec. 11.1)
+# ----------------------------------------------------------------------------- time step (docs/model.md)
 def _model(eta=1.0, c0=10.0, dim=3):
     return sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=3.0, dim=dim), sdpd.TaitEOS(rho0=1.0, c0=c0), eta=eta, kT=0.01)
 
 
 def test_timestep_limits_formulas():
     """acoustic 0.25 Delta/(c + |v|max), viscous 0.125 Delta^2/nu, force 0.25 sqrt(Delta/|a|max),
-    with Delta the particle spacing, not rc (spec Sec. 11.1)."""
+    with Delta the particle spacing, not rc (docs/model.md)."""
     st = sdpd.fluid_state("sc", 7, spacing=0.8, rho0=1.5, kT=0.0)
     st.v[5] = [0.3, -0.4, 1.2]  # |v|max = 1.3
     model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=2.4, dim=3), sdpd.TaitEOS(rho0=1.5, c0=10.0), eta=30.0,
@@ -124,7 +124,7 @@ def test_check_timestep_policies():
 
 
 def test_simulation_refuses_or_warns_on_a_large_dt():
-    """The LAMMPS case of shared/peers: c0 = 10, Delta = 1, dt = 0.05 is above 0.25 Delta/c0 = 0.025."""
+    """The LAMMPS example deck's case: c0 = 10, Delta = 1, dt = 0.05 is above 0.25 Delta/c0 = 0.025."""
     st = sdpd.fluid_state("sc", 7, spacing=1.0, rho0=1.0, kT=0.01, seed=1)
     with pytest.raises(sdpd.TimeStepError):
         sdpd.Simulation(st.copy(), _model(), sdpd.VelocityVerlet(dt=0.05), seed=1)

@@ -1,4 +1,4 @@
-"""Deterministic limit (k_B T = 0): decay of a 2D Taylor-Green vortex (spec Sec. 13.5).
+"""Deterministic limit (k_B T = 0): decay of a 2D Taylor-Green vortex (docs/model.md).
 
 u = U sin(kx) cos(ky), v = -U cos(kx) sin(ky) on a periodic square of side L decays as
 U(t) = U exp(-2 nu k^2 t).  We run two resolutions at fixed physical parameters and fixed
@@ -7,7 +7,7 @@ rc/Delta = 3, fit the decay rate s of the mode amplitude and compare with s0 = 2
 Where the error comes from (and why the bounds below are what they are)
 -----------------------------------------------------------------------
 At t = 0 the particles sit on a square lattice and the velocity field is a sum of plane waves
-with |k_vec|^2 = 2 k^2.  The SDPD friction (2D: a = 2 eta, b = 0, spec Sec. 5.1) then decays
+with |k_vec|^2 = 2 k^2.  The SDPD friction (2D: a = 2 eta, b = 0, docs/model.md) then decays
 the mode at exactly the discrete rate
 
     s_lat = (a/m) < sum_j F_ij/(d_i d_j) (1 - cos(k_vec . r_ij)) >_i
@@ -51,7 +51,7 @@ def run_taylor_green(n):
     kernel = sdpd.LucyKernel(rc=3.0 * delta, dim=2)
     model = sdpd.IsothermalSDPD(kernel, sdpd.TaitEOS(rho0=RHO0, c0=C0), eta=ETA, kT=0.0)
     nu = ETA / RHO0
-    # half the viscous limit 0.125 Delta^2/nu (spec Sec. 11.1); the acoustic one is 5x larger
+    # half the viscous limit 0.125 Delta^2/nu (docs/model.md); the acoustic one is 5x larger
     dt = 0.5 * 0.125 * delta ** 2 / nu
     sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=dt), seed=1)
     k = wavenumber(st.box)

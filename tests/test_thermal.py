@@ -1,4 +1,4 @@
-"""Non-isothermal SDPD (issue 3; spec Secs. 4.2, 6, 7, 11.4, 13.13, 13.14): fundamental
+"""Non-isothermal SDPD (docs/thermal.md): fundamental
 relations, exact conservation laws, the H-theorem, heat conduction and reproducibility.
 
 Small systems run on one numba thread (``one_thread`` fixture): for a few hundred particles the
@@ -160,7 +160,7 @@ def test_entropy_form_energy_error_is_second_order(one_thread):
 
 def test_momentum_and_thread_independence():
     """Momentum conserved to 1e-12 (relative to sum m|v|) and the trajectory bit-identical on
-    1 and 2 threads (pair noise keyed by ids; spec Sec. 11.6), both forms, 3D with rebuilds."""
+    1 and 2 threads (pair noise keyed by ids; docs/architecture.md), both forms, 3D with rebuilds."""
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("numba has a single thread here")
     res = {}
@@ -248,8 +248,8 @@ def test_h_theorem(one_thread, form):
 
 # ----------------------------------------------------------------------------- heat conduction
 def test_heat_conduction_decay_3d():
-    """A sinusoidal temperature perturbation on a resting 3D lattice decays at chi k^2 (issue 3:
-    within 5%), chi = kappa/(rho c_v) (spec Secs. 6.1, 11.1).  Tait-thermal particles have no
+    """A sinusoidal temperature perturbation on a resting 3D lattice decays at chi k^2 (
+    within 5%), chi = kappa/(rho c_v) (docs/thermal.md).  Tait-thermal particles have no
     thermal pressure, so the lattice stays at rest and the decay is pure conduction:
     C dT_i/dt = -2 kappa sum_j F_ij/(d_i d_j) (T_i - T_j).  The discrete operator on the lattice
     gives s_lat = (2 kappa/C) sum_j g_ij (1 - cos k x_ij) exactly; the explicit step decays by
@@ -288,10 +288,10 @@ def test_heat_conduction_decay_3d():
 
 # ----------------------------------------------------------------------------- large particles
 def test_large_particle_limit_equipartition(one_thread):
-    """C = 1e4 k_B: the thermal model is the isothermal one (spec Sec. 7.1: the k_B terms are
+    """C = 1e4 k_B: the thermal model is the isothermal one (docs/thermal.md: the k_B terms are
     O(k_B/C)); T_kin equals the particles' temperature.  Error of the T_kin mean: block average
     over 20 blocks (~0.3% for 400 particles over 150 time units, tau_int ~ 0.3); tolerance 4 sigma
-    plus the O(dt) velocity-Verlet bias (< 0.2% at dt = 0.01, issue 2's equipartition test)."""
+    plus the O(dt) velocity-Verlet bias (< 0.2% at dt = 0.01, tests/test_equipartition.py)."""
     from sdpd.analysis.measurements import block_average
     from sdpd.analysis.observables import kinetic_temperature
     kT = 0.01
@@ -316,7 +316,7 @@ def test_large_particle_limit_equipartition(one_thread):
 
 
 def test_large_particle_limit_viscosity(one_thread):
-    """The shear-wave viscosity measurement of issue 2 (tests/test_viscosity.py, 2D) with the
+    """The shear-wave viscosity measurement of tests/test_viscosity.py (2D) with the
     thermal model at C = 1e4 k_B gives the input viscosity within 5% and the discrete operator's
     rate within 0.5% + 4 sigma (sigma from sdpd.analysis.measurements.decay_fit_error)."""
     from sdpd.analysis.measurements import (Recorder, decay_fit_error, linear_friction_rate, shear_wave_velocity,

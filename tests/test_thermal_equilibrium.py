@@ -1,12 +1,12 @@
-"""Equilibrium of non-isothermal SDPD with small particles (spec Secs. 7.1, 13.2; issue 3).
+"""Equilibrium of non-isothermal SDPD with small particles (docs/thermal.md).
 
 Ideal-gas particles with C = 5 k_B (N_m = 2 molecules of c_v = 5/2), 2D, 10 x 10 particles,
 moving (not a frozen lattice), energy form with noise and heat conduction, dt = 0.01.  The
-invariant measures of spec Sec. 7.1 predict, for constant C = K k_B (K = 5):
+invariant measures of docs/thermal.md predict, for constant C = K k_B (K = 5):
 
 * Convention ER (``kB_measure="ER"``, default):  <T_i> = T_kin  and  T_kin <1/T_i> = K/(K-1) = 1.25
 * Convention E  (``kB_measure="energy"``):       T_kin <1/T_i> = 1  and  <T_i> = (1 + 1/K) T_kin = 1.2
-* Without the k_B terms neither holds (spec Sec. 16 item 7: 1.07 and 1.15 on a frozen lattice).
+* Without the k_B terms neither holds (docs/architecture.md item 7: 1.07 and 1.15 on a frozen lattice).
 
 Estimators: T_kin = sum m v^2 / (D (N-1)) (kinetic); T_i = dU/dS of each particle (entropic),
 averaged as <T_i> (mean) and 1/<1/T_i> (harmonic).

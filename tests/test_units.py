@@ -35,7 +35,7 @@ def test_unit_system_rejects_unmapped_dimensions():
 
 def test_review_water_thermal_velocities():
     """Review Sec. 4: water, rho0 = 1000 kg/m^3, T = 298 K: V = 1e-3 m^3 -> 6.4e-11 m/s and
-    V = 1e-24 m^3 -> 2.03 m/s per component (spec Sec. 13.1)."""
+    V = 1e-24 m^3 -> 2.03 m/s per component (docs/model.md)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UnitsWarning)
         big = flow_report(1000.0, 1e-3, 1500.0, 1.0, 1e-3, temperature=298.0, particle_volume=1e-3)

@@ -1,16 +1,16 @@
-"""Shear viscosity from the decay of a transverse current (spec Sec. 13.3), 2D and 3D.
+"""Shear viscosity from the decay of a transverse current (docs/model.md), 2D and 3D.
 
 We impose v_y = U sin(k x), k = 2 pi/L_x, on thermal velocities and follow
 j_k(t) = sum_i m_i v_{iy} exp(i k x_i).  Its normalised projection C(t) decays as
 exp(-nu k^2 t) with nu = eta/rho0; the fit is a weighted log-linear least squares over
 1 <= t <= t_end (:func:`sdpd.analysis.measurements.fit_decay_rate`).  In 2D the model uses a = 2 eta, b = 0,
-in 3D a = b = 5 eta/3 (spec Sec. 5.1).
+in 3D a = b = 5 eta/3 (docs/model.md).
 
 Parameter choices
 -----------------
 * k rc = 0.59 (L_x = 32 Delta, rc = 3 Delta): the smallest k of the box.  The discrete friction
   on the initial lattice decays the wave at s_lat (:func:`sdpd.analysis.measurements.linear_friction_rate`);
-  s_lat/(nu k^2) = 0.987 in 2D: kernel mollification (spec Sec. 16 item 4 reports ~1%) and the
+  s_lat/(nu k^2) = 0.987 in 2D: kernel mollification (docs/architecture.md item 4 reports ~1%) and the
   density-summation offset d_i Delta^D = 1.002-1.003.
 * c0 = 2 (not 10): an SPH lattice under its positive lattice pressure P_lat ~ 0.003 rho0 c0^2
   has a spurious shear modulus G (measured from the static force of a sinusoidal shear
@@ -24,7 +24,7 @@ Parameter choices
   Ornstein-Uhlenbeck process with variance sigma_C^2 = (N m k_B T/2)/|j0|^2 and correlation
   exp(-nu k^2 |t|); :func:`sdpd.analysis.measurements.decay_fit_error` turns it into the error of nu:
   0.25% here (sigma_C = 0.1%, nearly fully correlated over the window).
-* dt = 0.02: below the acoustic (0.12) and viscous (0.0625) limits of spec Sec. 11.1.
+* dt = 0.02: below the acoustic (0.12) and viscous (0.0625) limits of docs/model.md
 
 Assertions
 ----------

@@ -1,4 +1,4 @@
-"""Frozen-particle walls (spec Sec. 12): construction, frozen particles, reflection, forcing."""
+"""Frozen-particle walls (docs/walls-and-flows.md): construction, frozen particles, reflection, forcing."""
 import numpy as np
 import pytest
 

@@ -1,17 +1,18 @@
 """sdpd: smoothed dissipative particle dynamics in Python (Español & Revenga 2003;
-Ellero & Español 2018).  Equations: ``shared/physics/SDPD-spec.md`` (cited as "spec Sec. n").
+Ellero & Español 2018).  The equations of every model are in the project's docs/.
 
-Layers, from the bottom up (no module imports from a layer above it):
+Layers, from the bottom up (no module imports from a layer above it; docs/architecture.md):
 
-    kernels, eos, thermodynamics, noise pure functions and small parameter objects
-    state, neighbors                    particle arrays, box, neighbour lists
-    models                              pair forces (IsothermalSDPD, ...)
-    engine                              the single density and force pass, plug-ins generated in
-    integrators, timestep, observables  time stepping and measurements
-    simulation                          Simulation: state + operations
-    io, config, cli                     writers, loggers, case files, command line
+    physics, fields, topology, errors   kernels, EOS, noise, fundamental relations; small values
+    state, builders                     particle arrays, box, initial states
+    engine                              neighbour search, code generation, the pair passes
+    models                              pair models (IsothermalSDPD, ThermalSDPD, DPD, ...)
+    forces, boundaries                  bonds, body forces, extra pair forces; walls, Lees-Edwards
+    integrators, analysis               time stepping; observables and statistics
+    simulation                          Simulation: state + model + integrator + forces + operations
+    guards, io, config, cli             run checks, writers, loggers, case files, command line
 """
-__version__ = "0.1.0"
+from ._version import __version__  # noqa: E402,F401
 
 from .physics.kernels import (CubicSplineKernel, Kernel, LucyKernel, QuinticSplineKernel,  # noqa: E402
                       WendlandC2Kernel, WendlandC4Kernel, WendlandC6Kernel)

@@ -1,4 +1,4 @@
-"""Particle state: a periodic box and structure-of-arrays particle data (SDPD-spec Sec. 2).
+"""Particle state: a periodic box and structure-of-arrays particle data (docs/model.md).
 
 Every particle carries, from day one, a global id (``int64``), a type index (``int32``) and
 a mass (``float64``), next to position, velocity and periodic image counts.  Arrays are

@@ -1,4 +1,4 @@
-"""Measurement tools for validation runs (SDPD-spec Sec. 13): time-series statistics, transverse
+"""Measurement tools for validation runs (docs/model.md): time-series statistics, transverse
 currents and viscosity fits, kinetic temperature per particle class, Taylor-Green vortices.
 
 Everything here takes a :class:`~sdpd.state.State` (or plain arrays), never a model, so the
@@ -14,13 +14,13 @@ Time series
     :func:`slow_mode_temperature_variance`  the part of the error of <T_kin> from slow
                                   hydrodynamic modes that a finite window misses
     :class:`Recorder`             a logger (``.period``, ``.act(sim)``) that stores observables
-Transverse current and shear viscosity (spec Sec. 13.3)
+Transverse current and shear viscosity (docs/model.md)
     :func:`wavenumber`, :func:`transverse_current`, :func:`shear_wave_velocity`,
     :func:`fit_decay_rate`, :func:`decay_fit_error`, :func:`viscosity_from_current`,
     :func:`linear_friction_rate`
-Equipartition (spec Sec. 13.1, review Eq. (8))
+Equipartition (docs/model.md, review Eq. (8))
     :func:`class_temperatures`, :func:`volume_classes`, :func:`velocity_variance_by_class`
-Taylor-Green vortex (spec Sec. 13.5)
+Taylor-Green vortex (docs/model.md)
     :func:`taylor_green_velocity`, :func:`taylor_green_amplitude`
 """
 from __future__ import annotations
@@ -100,7 +100,7 @@ def slow_mode_temperature_variance(box, n_particles: int, nu: float, gamma_l: fl
     hydrodynamic modes of wavevector k = 2 pi n/L relax slowly: a transverse velocity mode at
     nu k^2, so x has the correlation time tau_T = 1/(2 nu k^2); a sound mode (underdamped)
     exchanges kinetic and potential energy quickly, but its energy E relaxes at 2 Gamma_L k^2,
-    a slow part of x with variance 1 and tau_L = 1/(2 Gamma_L k^2) (spec Sec. 13.3-13.4; Gamma_L
+    a slow part of x with variance 1 and tau_L = 1/(2 Gamma_L k^2) (docs/model.md; Gamma_L
     is the sound attenuation, [2(1 - 1/D) eta + zeta]/(2 rho0) for SDPD).  A window W
     captures the fraction 1 - exp(-W/tau) of an exponential correlation, so the missed
     variance of the mean over a run of length ``duration`` is
@@ -171,7 +171,7 @@ def wavenumber(box, n: int = 1, axis: int = 0) -> float:
 
 
 def transverse_current(state, n: int = 1, axis: int = 0, component: int = 1) -> complex:
-    """Transverse momentum current (spec Sec. 13.3)
+    """Transverse momentum current (docs/model.md)
 
         j_k = sum_i m_i v_{i,c} exp(i k x_{i,a}),    k = 2 pi n / L_a,
 
@@ -190,7 +190,7 @@ def shear_wave_velocity(x, box, U: float, n: int = 1, axis: int = 0, component: 
     """Velocity field of a transverse (shear) wave, v_c = U sin(k x_a), other components 0.
 
     For this field j_k = i U sum_i m_i sin^2(k x_i) ~ i U M/2 (M the total mass), so it is the
-    initial condition of the decaying-current measurement of spec Sec. 13.3: in the Stokes
+    initial condition of the decaying-current measurement of docs/model.md: in the Stokes
     limit v_c(x, t) = U sin(k x) exp(-nu k^2 t) exactly (the advective term v.grad v vanishes
     for a transverse wave, whatever the amplitude).  Returns an (N, 3) array.
     """
@@ -246,7 +246,7 @@ def decay_fit_error(t, c, sigma: float, corr_rate: float, t_min=None, t_max=None
     """Standard error of the rate s of :func:`fit_decay_rate` when C(t) = C_det(t) + dC(t), with
     dC a stationary Gaussian noise of variance sigma^2 and correlation exp(-corr_rate |t - t'|)
     (an Ornstein-Uhlenbeck process: the thermal part of a hydrodynamic mode, whose equilibrium
-    correlation decays at the mode's own rate, spec Sec. 13.3).
+    correlation decays at the mode's own rate, docs/model.md).
 
     Linearising the weighted log fit, ds = -sum_i a_i dC_i with a_i = w_i (t_i - t_m) /
     (C_i S_tt), w_i = C_i^2, S_tt = sum_i w_i (t_i - t_m)^2; hence
@@ -273,7 +273,7 @@ def decay_fit_error(t, c, sigma: float, corr_rate: float, t_min=None, t_max=None
 
 
 def viscosity_from_current(t, j, k: float, **fit):
-    """Kinematic viscosity from a decaying transverse current (spec Sec. 13.3).
+    """Kinematic viscosity from a decaying transverse current (docs/model.md).
 
     C(t) = Re[j(t) j(0)*] / |j(0)|^2 = exp(-nu k^2 t)   =>   nu = s / k^2,
 
@@ -294,7 +294,7 @@ def linear_friction_rate(state, weight, rc: float, kvec, polarisation, a: float,
     """Initial decay rate of a velocity plane wave under a pair friction, by a direct pair sum.
 
     For a pair friction f_i = -sum_j c_i c_j w(r_ij) [a v_ij + b e_ij (e_ij . v_ij)] (SDPD,
-    spec Sec. 5.1, with w = F and c_i = 1/d_i; DPD has a = 0) and a velocity field
+    docs/model.md, with w = F and c_i = 1/d_i; DPD has a = 0) and a velocity field
     v(x) = p cos(k . x) with unit polarisation p (p . k = 0 for a transverse wave), the
     acceleration of particle i along p is -s_i v_i . p with
 
@@ -333,7 +333,7 @@ def linear_friction_rate(state, weight, rc: float, kvec, polarisation, a: float,
 
 # ====================================================================== equipartition
 def class_temperatures(state, labels, n_classes=None, v=None):
-    """Kinetic temperature of each particle class (spec Sec. 13.1).
+    """Kinetic temperature of each particle class (docs/model.md).
 
         k_B T_c = sum_{i in c} m_i |v_i - v_cm|^2 / (D sum_{i in c} (1 - m_i/M)),
 
@@ -372,7 +372,7 @@ def velocity_variance_by_class(state, labels, n_classes, volumes=None):
     """Per class: the mean squared velocity <|v_i|^2> (all D components, centre-of-mass frame),
     the mean particle volume <V_i> (if ``volumes`` is given, else nan), and the count.
 
-    Equipartition (spec Sec. 13.1; review Eq. (8)): <|v_i|^2> = D k_B T / m_i =
+    Equipartition (docs/model.md; review Eq. (8)): <|v_i|^2> = D k_B T / m_i =
     D k_B T / (rho0 V_i), so <|v|^2> is proportional to 1/V across resolutions.  Particles
     with a negative label are ignored.  Returns (v2 (n_classes,), V (n_classes,), counts).
     """
@@ -408,7 +408,7 @@ def _tg_modes(x, box, n):
 
 
 def taylor_green_velocity(x, box, U: float, n: int = 1):
-    """2D Taylor-Green vortex (spec Sec. 13.5) on a square periodic box of side L:
+    """2D Taylor-Green vortex (docs/model.md) on a square periodic box of side L:
 
         u = U sin(k x) cos(k y),   v = -U cos(k x) sin(k y),   k = 2 pi n / L.
 
@@ -430,7 +430,7 @@ def taylor_green_amplitude(state, n: int = 1) -> float:
         phi = (sin kx cos ky, -cos kx sin ky),
 
     evaluated at the current (Lagrangian) positions, so it stays the mode's amplitude while
-    the particles move.  A(t) / A(0) is compared with exp(-2 nu k^2 t) (spec Sec. 13.5).
+    the particles move.  A(t) / A(0) is compared with exp(-2 nu k^2 t) (docs/model.md).
     """
     fx, fy = _tg_modes(state.x, state.box, n)
     m = state.mass

@@ -1,8 +1,8 @@
-"""Observables (SDPD-spec Sec. 13.1 and Sec. 5): kinetic temperature, pressure tensor with its
+"""Observables (docs/model.md and Sec. 5): kinetic temperature, pressure tensor with its
 conservative, dissipative and random parts, momentum, density statistics.
 
 Conventions:
-* Kinetic temperature (spec Sec. 13.1): k_B T_kin = sum_i m_i |v_i - v_cm|^2 / (D (N - 1)),
+* Kinetic temperature (docs/model.md): k_B T_kin = sum_i m_i |v_i - v_cm|^2 / (D (N - 1)),
   the N - 1 removing the conserved total momentum.
 * Pressure tensor: P_ab = [sum_i m_i v_ia v_ib + sum_pairs r_ij,a f_ij,b] / V_box, with the pair
   sum split by force category (``virial`` of :class:`sdpd.engine.PairEngine`).  The scalar

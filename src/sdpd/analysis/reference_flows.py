@@ -1,4 +1,4 @@
-"""Analytic reference flows (SDPD-spec Secs. 13.6, 13.7): channel of width H between no-slip
+"""Analytic reference flows (docs/walls-and-flows.md): channel of width H between no-slip
 walls at y' = 0 and y' = H (y' = y - lo), kinematic viscosity nu = eta/rho0, body force g per
 unit mass along x.
 """
@@ -17,7 +17,7 @@ def poiseuille_profile(yp, g: float, nu: float, H: float):
 
 
 def poiseuille_transient(yp, t: float, g: float, nu: float, H: float, n_terms: int = 200):
-    """Start-up from rest (spec Sec. 13.6):
+    """Start-up from rest (docs/walls-and-flows.md):
 
         u_x(y', t) = (g/(2nu)) y'(H-y') - sum_{n>=0} 4 g H^2/(nu pi^3 (2n+1)^3)
                      sin((2n+1) pi y'/H) exp(-(2n+1)^2 pi^2 nu t / H^2)
@@ -37,7 +37,7 @@ def couette_profile(yp, U: float, H: float):
 
 
 def reverse_poiseuille_profile(y, g: float, nu: float, Ly: float):
-    """Steady reverse Poiseuille (spec Sec. 13.7): +g for y < L_y/2, -g above;
+    """Steady reverse Poiseuille (docs/walls-and-flows.md): +g for y < L_y/2, -g above;
     u_x = +-(g/(2 nu)) y'(L_y/2 - y'), y' from each half's lower edge; peak g L_y^2/(32 nu)."""
     y = np.mod(np.asarray(y, float), Ly)
     h = 0.5 * Ly

@@ -1,11 +1,11 @@
-"""Observables of non-isothermal SDPD (issue 3): temperature profiles and the heat flux.
+"""Observables of non-isothermal SDPD: temperature profiles and the heat flux.
 
 * :func:`temperature_profile` — particle temperatures T_i = dU/dS (and optionally the kinetic
   temperature per bin) binned along an axis.
 * :func:`heat_flux` — the volume-averaged energy flux (Irving-Kirkwood form for pair exchanges)
 
       J = (1/V_box) [ sum_i (U_i + m_i v_i^2/2) v_i  +  sum_{i<j} q_ij r_ij ],
-      q_ij = -2 kappa F_ij/(d_i d_j) (T_i - T_j)     (energy rate from j to i; spec Sec. 6.1)
+      q_ij = -2 kappa F_ij/(d_i d_j) (T_i - T_j)     (energy rate from j to i; docs/thermal.md)
 
   whose conduction part approximates -kappa grad T (the deterministic part only; the random
   heat flux averages to zero).  Evaluated over the engine's Verlet list in numpy (a diagnostic,

@@ -1,6 +1,5 @@
 """Transport coefficients of any particle model: shear viscosity from the decay of imposed
-transverse waves and self-diffusion from the mean-square displacement (spec Sec. 13.3, 13.8,
-13.12).
+transverse waves and self-diffusion from the mean-square displacement (docs/model.md).
 
 Both work with a :class:`~sdpd.simulation.Simulation` of any model (SDPD, DPD, MDPD), since they
 only read the state (positions, velocities, masses, image counts, ids), never the model.

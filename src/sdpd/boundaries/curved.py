@@ -1,4 +1,4 @@
-"""Curved walls of frozen particles: cylinders and spheres (SDPD-spec Sec. 12; Morris, Fox & Zhu 1997).
+"""Curved walls of frozen particles: cylinders and spheres (docs/walls-and-flows.md; Morris, Fox & Zhu 1997).
 
 The same mechanism as the planar :class:`sdpd.boundaries.walls.Channel`: a wall is a set of frozen particles
 of its own type, cut from the fluid's lattice (wall spacing = fluid spacing), which enters the
@@ -10,7 +10,7 @@ here is a round surface with a fluid side:
 * :class:`CylinderWall` (``fluid="outside"``): a cylindrical obstacle (a disc in 2D, a rod
   along ``axis`` in 3D): fluid in rho > R, a solid (or a shell ``thickness`` thick) inside;
 * :class:`SphereWall` (3D, ``fluid="outside"`` by default): a spherical obstacle (a drag
-  measurement, spec Sec. 13.9) or, with ``fluid="inside"``, a spherical cavity.
+  measurement, docs/model.md) or, with ``fluid="inside"``, a spherical cavity.
 
 rho is the distance to the axis (cylinder) or to the centre (sphere), with the minimum image.
 Each wall offers the signed distance s(x) (> 0 on the fluid side, -depth inside the wall) and the

@@ -1,4 +1,4 @@
-"""Lees-Edwards sheared periodic boundaries (Lees & Edwards 1972; SDPD-spec Sec. 12).
+"""Lees-Edwards sheared periodic boundaries (Lees & Edwards 1972; docs/walls-and-flows.md).
 
 The box is periodic in every direction, but the images across the y boundary move: the image
 above the box is shifted in x by

@@ -1,4 +1,4 @@
-"""Solid walls of frozen particles (SDPD-spec Sec. 12; Morris, Fox & Zhu 1997).
+"""Solid walls of frozen particles (docs/walls-and-flows.md; Morris, Fox & Zhu 1997).
 
 A wall is a set of ordinary particles of a wall type: they sit in the state, enter every fluid
 particle's density sum (so d_i does not drop next to the wall) and receive pair forces, but the
@@ -11,7 +11,7 @@ thickness >= rc (the two walls meet across the periodic boundary, so every wall 
 a full neighbourhood and its density is the bulk one).  The wall surfaces are the planes
 y = lo and y = hi, half a lattice spacing outside the outermost wall layer.
 
-No-slip (default Morris et al. 1997, spec Sec. 12), done by :class:`~sdpd.models.WallSDPD`:
+No-slip (default Morris et al. 1997, docs/walls-and-flows.md), done by :class:`~sdpd.models.WallSDPD`:
 for a fluid particle A and a wall particle B the viscous relative velocity is
 
     v_AB = beta (v_A - v_wall),   beta = min(beta_max, 1 + d_B/d_A),   beta_max = 1.5

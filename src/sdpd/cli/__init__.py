@@ -2,7 +2,7 @@
 ``sdpd cases [NAME]``, ``sdpd plot OUTDIR``, ``sdpd experiment NAME``, ``sdpd resolution CASE``.
 
 User errors (a bad case file, an output folder that already holds a run, a dt beyond the
-spec Sec. 11.1 limits) print one ``sdpd: error: ...`` line per problem and exit with status 2,
+docs/model.md limits) print one ``sdpd: error: ...`` line per problem and exit with status 2,
 without a traceback; a run that becomes unstable exits with status 1, an interrupted one
 (Ctrl-C) with 130 after writing the state it reached.
 
@@ -26,7 +26,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .. import __version__
+from .._version import __version__
 from ..config import CaseError
 from . import cmd_cases, cmd_experiment, cmd_plot, cmd_resolution, cmd_run
 # re-exported: sdpd.cli.run_case / resolve_case / UserError / OUTPUTS as before the split

@@ -7,7 +7,7 @@ from .common import set_threads
 
 
 def add_parser(sub):
-    """``sdpd experiment NAME [--quick] [--out DIR]`` (issue 4; sdpd.experiments)."""
+    """``sdpd experiment NAME [--quick] [--out DIR]`` (sdpd.experiments)."""
     from ..experiments import EXPERIMENTS
     e = sub.add_parser(
         "experiment", help="run one of the review's DPD-versus-SDPD experiments",

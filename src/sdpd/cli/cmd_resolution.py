@@ -5,13 +5,13 @@ import argparse
 import json
 import os
 
-from .. import __version__
+from .._version import __version__
 from ..config import CaseError
 from .common import UserError, resolve_case, set_threads
 
 
 def add_parser(sub):
-    """``sdpd resolution CASE --refine 1 2 4`` (issue 5; sdpd.config.flows.resolution_case_study)."""
+    """``sdpd resolution CASE --refine 1 2 4`` (sdpd.config.resolution.resolution_case_study)."""
     rs = sub.add_parser(
         "resolution", help="rerun a flow case at several spacings and report the convergence order",
         description="Rerun a flow case (one with [walls] or [flow] and [profile] bins > 0) at "
@@ -34,7 +34,7 @@ def add_parser(sub):
 
 
 def command(args):
-    from ..config.flows import resolution_case_study
+    from ..config.resolution import resolution_case_study
     from ..io.profiles import write_profile_table
     from ..analysis.resolution import format_study
     ns = argparse.Namespace(case=args.case, set=args.set, steps=args.steps, threads=args.threads,

@@ -6,7 +6,7 @@ import json
 import os
 import sys
 
-from .. import __version__
+from .._version import __version__
 from ..config.cases import CASES, DEFAULT_CASE
 from ..config import case_to_toml, schema_help, set_override, to_plain, validate_case
 from .common import OUTPUTS, UserError, check_out, resolve_case, set_threads

@@ -10,7 +10,7 @@ import platform
 import sys
 import time
 
-from .. import __version__
+from .._version import __version__
 from ..config import case_to_toml
 from .common import check_out, prepare_out, set_threads
 from .progress import Progress, StopRun, install_signals, restore_signals
@@ -46,7 +46,7 @@ def _log_parameters(log, sim, case, source, lim, threads):
              f"particle mass m = {float(st.mass[0]):.6g}, mean spacing Delta = {st.spacing:.6g}, "
              f"rc = {m.rc:g} ({m.rc / st.spacing:.3g} Delta), skin = {sim.engine.skin:g}",
              f"model: {m!r}", f"integrator: {sim.integrator!r}",
-             "dt limits (spec Sec. 11.1): " + ", ".join(f"{k} {v:.4g}" for k, v in lim.items()),
+             "dt limits (docs/model.md): " + ", ".join(f"{k} {v:.4g}" for k, v in lim.items()),
              f"threads = {threads}, seed = {sim.seed}"]
     units = case.get("units")
     lines.append("units: " + (json.dumps(units) if units else
@@ -103,7 +103,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     _log_parameters(log, sim, case, source, lim, threads)
     say(f"{st.N} particles in {st.dim}D, box {' x '.join(f'{x:g}' for x in st.box.lengths)}, "
         f"{2 * nl.n_pairs / st.N:.1f} neighbours per particle within rc + skin; built in {t_build:.1f} s")
-    say(f"dt = {sim.integrator.dt:g} (limits, spec Sec. 11.1: acoustic {lim['acoustic']:.3g}, viscous "
+    say(f"dt = {sim.integrator.dt:g} (limits, docs/model.md: acoustic {lim['acoustic']:.3g}, viscous "
         f"{lim['viscous']:.3g}, force {lim['force']:.3g}); {threads} thread(s); output -> {out}/")
 
     thermo, writers = _operations(case, out, append=restart is not None)
@@ -254,7 +254,7 @@ def _mean_second_half(path, column):
 
 def _flow_operations(case, sim, out, restart):
     """The profile, wall-force and (curved walls) wall-torque loggers of a case's [profile] /
-    [walls] tables (issue 5)."""
+    [walls] tables."""
     from ..config.curved import radial_profile_logger
     from ..config.flows import profile_logger
     from ..boundaries.curved import WallTorqueLogger

@@ -16,8 +16,8 @@ Layout (units are reduced: length, mass, time, energy = k_B T units of the user'
     [system]   dimension, lattice, n, spacing, rho0
     [eos]      type = "tait" | "linear" | "ideal_gas", and that law's parameters
     [kernel]   name, rc or rc_over_spacing
-    [model]    eta, zeta, kT, noise, distribution        (isothermal SDPD, spec Sec. 5)
-    [integrator] dt, lam, steps, dt_policy              (spec Sec. 11.1-11.2)
+    [model]    eta, zeta, kT, noise, distribution        (isothermal SDPD, docs/model.md)
+    [integrator] dt, lam, steps, dt_policy              (docs/model.md)
     [neighbors] skin
     [output]   dir, thermo_period, trajectory_period, final_state
     [walls]    type = "none" | "channel" | "curved", layers, velocity_lo/hi, beta_max, noise, force_period

@@ -1,5 +1,5 @@
 """Curved walls in case files: ``[walls] type = "curved"`` with ``[[walls.cylinder]]`` and
-``[[walls.sphere]]`` entries (SDPD-spec Sec. 12; :mod:`sdpd.boundaries.curved`; docs/case-files.md).
+``[[walls.sphere]]`` entries (docs/walls-and-flows.md; :mod:`sdpd.boundaries.curved`; docs/case-files.md).
 
 * :func:`check_curved_walls`: the cross-checks of the entries against the rest of the case (the
   per-key checks come from :data:`sdpd.config.schema.ARRAY_TABLES`), each error naming its key

@@ -1,21 +1,21 @@
-"""Case-file support for walls, driven flows and Lees-Edwards shear (issue 5; docs/walls-and-flows.md).
+"""Case-file support for walls, driven flows and Lees-Edwards shear (docs/walls-and-flows.md).
 
 The case tables ``[walls]``, ``[flow]`` and ``[profile]`` (declared in :data:`sdpd.config.SCHEMA`)
 are turned into objects here, so that :func:`sdpd.config.build_simulation` only dispatches:
 
 * ``[walls] type = "channel"``: :func:`sdpd.boundaries.walls.channel_state` (square / simple-cubic lattice,
   ``system.n`` counts the *fluid* cells, the ``walls.layers`` wall layers are added on both
-  sides along y), :class:`sdpd.models.WallSDPD` (Morris no-slip, spec Sec. 12), and the walls
+  sides along y), :class:`sdpd.models.WallSDPD` (Morris no-slip, docs/walls-and-flows.md), and the walls
   frozen and moving at ``walls.velocity_lo`` / ``walls.velocity_hi`` along x.
 * ``[flow] body_force``: :class:`sdpd.forces.body.BodyForce` (g along x on the fluid, spec
   Sec. 13.6); with ``flow.forcing = "reverse_poiseuille"`` the periodic two-stream force of
-  spec Sec. 13.7 (:class:`sdpd.forces.body.ReversePoiseuilleForce`).
+  docs/walls-and-flows.md (:class:`sdpd.forces.body.ReversePoiseuilleForce`).
 * ``[flow] shear_rate``: Lees-Edwards boundaries (:class:`sdpd.boundaries.lees_edwards.LeesEdwards`);
   with ``flow.initial_shear`` the initial velocities get the profile u_x = gamma-dot (y - L_y/2).
 
 :func:`exact_velocity` is the analytic steady profile u_x(y) of such a case (sdpd.analysis.reference_flows), used
 for the ``vx_exact`` column of ``profile.csv`` and as the reference of a resolution study
-(:func:`resolution_case_study`).
+(:func:`sdpd.config.resolution.resolution_case_study`).
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 __all__ = ["has_flow", "build_flow_simulation", "exact_velocity", "profile_logger", "profile_start",
-           "write_profile", "scaled_case", "resolution_case_study"]
+           "write_profile", "scaled_case"]
 
 
 def has_flow(case) -> bool:
@@ -50,7 +50,7 @@ def build_flow_simulation(case, kernel, eos):
     from ..models import IsothermalSDPD
     from ..models.wall_sdpd import WallSDPD
     from ..builders.lattice import fluid_state
-    from . import wall_layers
+    from .validate import wall_layers
     from ..simulation import Simulation
     from ..boundaries.walls import FLUID, channel_state
 
@@ -93,10 +93,10 @@ def exact_velocity(case, y, box_ly):
     """Analytic steady u_x(y) [length/time] of a flow case, or None when there is none.
 
     Channel: Poiseuille g y'(H - y')/(2 nu) plus the Couette part u_lo + (u_hi - u_lo) y'/H,
-    y' = y - lo (spec Sec. 13.6); reverse Poiseuille (spec Sec. 13.7); Lees-Edwards shear:
+    y' = y - lo (docs/walls-and-flows.md); reverse Poiseuille (docs/walls-and-flows.md); Lees-Edwards shear:
     gamma-dot (y - L_y/2).  nu = eta / rho0.
     """
-    from . import wall_layers
+    from .validate import wall_layers
     from ..analysis.reference_flows import couette_profile, poiseuille_profile, reverse_poiseuille_profile
     s, m, w, fl = (case[t] for t in ("system", "model", "walls", "flow"))
     nu = m["eta"] / s["rho0"]
@@ -194,7 +194,7 @@ def write_profile(case, sim, prof, path):
 def scaled_case(case, factor: float):
     """The case refined by ``factor`` at fixed physical size and rc/Delta (review Eq. 19):
     spacing / factor, cells and profile bins * factor, and dt at the same fraction of the
-    tighter of the acoustic (∝ Delta) and viscous (∝ Delta^2) limits (spec Sec. 11.1);
+    tighter of the acoustic (∝ Delta) and viscous (∝ Delta^2) limits (docs/model.md);
     integrator.steps and the output periods scaled so the physical times stay the same."""
     import copy
     c = copy.deepcopy(case)
@@ -228,43 +228,3 @@ def scaled_case(case, factor: float):
     p["period"] = max(1, int(round(p["period"] * scale)))
     p["bins"] = int(round(p["bins"] * f))
     return c
-
-
-def resolution_case_study(case, factors, say=print):
-    """Run the case at spacings Delta/factor (coarse to fine) and compare the time-averaged
-    velocity profile with the analytic one (relative L2 of the slab means against the slab
-    averages of the exact profile); returns :func:`sdpd.analysis.resolution.resolution_study`'s report
-    plus ``cases`` (the scaled cases) and ``profiles``."""
-    from . import build_simulation, CaseError
-    from ..analysis.resolution import resolution_study
-    if exact_velocity(case, np.zeros(1), 1.0) is None:
-        raise CaseError("resolution: the case has no analytic velocity profile (it needs [walls] or "
-                        "[flow] body_force / shear_rate)")
-    if case["profile"]["bins"] == 0:
-        raise CaseError("profile.bins: the resolution study needs a velocity profile; set profile.bins > 0")
-    factors = [float(f) for f in factors]
-    d0 = case["system"]["spacing"]
-    cases, profiles, refs = {}, {}, {}
-
-    def run(spacing):
-        f = d0 / spacing
-        c = scaled_case(case, f)
-        sim = build_simulation(c)
-        prof = profile_logger(c, sim)
-        sim.loggers.append(prof)
-        say(f"  Delta = {spacing:.6g}: {sim.state.N} particles, dt = {c['integrator']['dt']:.4g}, "
-            f"{c['integrator']['steps']} steps ...")
-        sim.run(c["integrator"]["steps"])
-        if prof.n_samples < 2:
-            raise CaseError("profile: fewer than 2 profile samples; increase integrator.steps or "
-                            "lower profile.period")
-        res = _profile_result(c, prof)
-        refs[spacing] = _slab_exact(c, prof, sim.state.box.L[1], res)
-        cases[spacing], profiles[spacing] = c, res
-        return res["vx"]
-
-    spacings = [d0 / f for f in factors]
-    rep = resolution_study(run, spacings, reference=lambda h: refs[h])
-    rep["factors"] = factors
-    rep["profiles"] = profiles
-    return rep

@@ -1,4 +1,4 @@
-"""Physical units at the input boundary (review Secs. 4, 11; SDPD-spec Sec. 11.1).
+"""Physical units at the input boundary (review Secs. 4, 11; docs/model.md).
 
 The engine works in internal units; a case may be written in SI with a unit-aware library
 (pint) and is mapped here, once, before anything is built:
@@ -23,7 +23,7 @@ Sec. 11 numbers of a flow of size R and speed V:
 (the review prints Re as "R^2 V/nu" and Pe as "t_V/t_D"; the ratios of its own time scales,
 t_nu/t_V and t_D/t_V, are the ones used here), the particle's thermal velocity per component
 sqrt(k_B T/m), m = rho0 V_particle (review Sec. 4, Eq. (8): <v^2> = D k_B T/m), and the
-time-step limits of spec Sec. 11.1.  It warns (UnitsWarning) when Ma > 0.1 or dt exceeds a
+time-step limits of docs/model.md  It warns (UnitsWarning) when Ma > 0.1 or dt exceeds a
 limit.
 """
 from __future__ import annotations
@@ -226,6 +226,6 @@ def flow_report(rho0, eta, c, length, velocity, temperature=None, kT=None, parti
     if dt is not None and "dt_limit" in rep:
         rep["dt"] = float(dt)
         if warn and float(dt) > rep["dt_limit"]:
-            warnings.warn(f"dt = {float(dt):.4g} exceeds the spec Sec. 11.1 limit {rep['dt_limit']:.4g}",
+            warnings.warn(f"dt = {float(dt):.4g} exceeds the docs/model.md limit {rep['dt_limit']:.4g}",
                           UnitsWarning, stacklevel=2)
     return rep

@@ -1,4 +1,4 @@
-"""The cell walk: the candidates of one particle from the cell grid (SDPD-spec Sec. 5.3).
+"""The cell walk: the candidates of one particle from the cell grid (docs/model.md).
 
 Both the neighbour-list build (:mod:`sdpd.engine.neighbors`) and the engine's cell-walk pair passes
 (the ``walk = "cell"`` variant of ``sdpd/engine/passes/``) find a particle's partners with the one

@@ -31,6 +31,7 @@ __all__ = ["PassVariant", "cache_dir", "compile_passes", "render_passes", "load_
            "reachable_modules"]
 
 _loaded: dict[str, object] = {}
+_rendered: dict[tuple, tuple[str, str]] = {}  # (plug-in names, variant) -> (density, force) sources
 _PASSES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "passes")
 _lookup = None
 
@@ -113,10 +114,13 @@ def render_passes(kernel_w, kernel_f, pair, variant: PassVariant) -> tuple[str, 
     kw_mod, kw = _split(kernel_w)
     kf_mod, kf = _split(kernel_f)
     pm, pn = _split(pair)
-    flags = variant.flags()
-    dens = _template("density.mako").render(kw_mod=kw_mod, kw=kw, **flags)
-    force = _template("force.mako").render(kf_mod=kf_mod, kf=kf, pair_mod=pm, pair=pn, **flags)
-    return dens, force
+    memo = (kw_mod, kw, kf_mod, kf, pm, pn, variant)
+    if memo not in _rendered:
+        flags = variant.flags()
+        dens = _template("density.mako").render(kw_mod=kw_mod, kw=kw, **flags)
+        force = _template("force.mako").render(kf_mod=kf_mod, kf=kf, pair_mod=pm, pair=pn, **flags)
+        _rendered[memo] = (dens, force)
+    return _rendered[memo]
 
 
 # ------------------------------------------------------------------ the cache key
@@ -165,8 +169,14 @@ def reachable_modules(source: str) -> list[str]:
     return sorted(seen)
 
 
+_keys: dict[str, str] = {}
+
+
 def _key(src: str) -> str:
-    from .. import __version__
+    """The cache key of a rendered module (computed once per source and process)."""
+    if src in _keys:
+        return _keys[src]
+    from .._version import __version__
     h = hashlib.sha1()
     h.update(src.encode())
     h.update(__version__.encode())
@@ -174,7 +184,8 @@ def _key(src: str) -> str:
         h.update(name.encode())
         with open(_module_file(name), "rb") as fh:
             h.update(fh.read())
-    return h.hexdigest()[:16]
+    _keys[src] = h.hexdigest()[:16]
+    return _keys[src]
 
 
 def load_generated(src: str) -> object:

@@ -1,6 +1,6 @@
-"""Neighbour search: cell lists and a Verlet half list coloured by x-slabs (SDPD-spec Sec. 5.3).
+"""Neighbour search: cell lists and a Verlet half list coloured by x-slabs (docs/model.md).
 
-Design (measured in ``shared/perf-notes.md``):
+Design (measured; benchmarks/README.md):
 
 * A cell grid with cells no smaller than the list radius ``r_list = rc + skin`` gives the
   candidates; a *half* list (each unordered pair once) is kept and reused until some particle

@@ -1,4 +1,4 @@
-"""PairEngine: the explicit passes of one force evaluation (SDPD-spec Sec. 5.3).
+"""PairEngine: the explicit passes of one force evaluation (docs/model.md).
 
     1. neighbours   rebuild the Verlet half list once the two largest displacements sum to the skin
                     (the state is then re-sorted by cell; see :mod:`sdpd.engine.neighbors`)
@@ -30,7 +30,7 @@ class PairEngine:
         Verlet skin [length]; default 0.05 * rc (fastest of 0.1, 0.15, 0.2, 0.3 measured for the
         benchmark liquid, rc = 3 Delta).
     lees_edwards : sdpd.boundaries.lees_edwards.LeesEdwards, optional
-        Sheared y boundary (spec Sec. 12).  When it is active (shear rate != 0) the passes are
+        Sheared y boundary (docs/walls-and-flows.md).  When it is active (shear rate != 0) the passes are
         the Lees-Edwards variant and the list is :class:`~sdpd.boundaries.lees_edwards.LeesEdwardsNeighborList`;
         otherwise the periodic passes run unchanged.
     cell_walk : bool, optional

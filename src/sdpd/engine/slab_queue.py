@@ -1,6 +1,6 @@
 """Dynamic hand-out of the slabs of one colour phase to the threads of a pair pass.
 
-The pair passes run the slabs of a colour phase concurrently (SDPD-spec Sec. 5.3; the
+The pair passes run the slabs of a colour phase concurrently (docs/model.md; the
 colouring is in :mod:`sdpd.engine.neighbors`).  Handed out statically (numba's ``prange`` splits its
 range into one block per thread), a thread that the machine slows down (another process, a
 shared virtual machine) holds up the phase while the other threads wait at its end.  Instead,

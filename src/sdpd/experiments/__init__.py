@@ -1,4 +1,4 @@
-"""The review's DPD-versus-SDPD arguments as runnable experiments (issue 4; review Secs. 3, 4, 9).
+"""The review's DPD-versus-SDPD arguments as runnable experiments (review Secs. 3, 4, 9).
 
 Each experiment is a module with ``run(quick=False, out=None, say=print) -> dict``: it prints a
 table, saves a PNG plot (matplotlib, Agg backend) and a JSON file of its numbers in ``out``
@@ -12,7 +12,7 @@ table, saves a PNG plot (matplotlib, Agg backend) and a JSON file of its numbers
 * ``resolution``   the same fluid at Delta, Delta/sqrt 2, Delta/2: SDPD's viscosity stays at the
                    input eta; DPD's, with its parameters held, changes (review Sec. 3, Eq. (7)).
 * ``fluctuations`` <v^2> against the particle volume: k_B T/(rho0 V) for SDPD (review Eq. (8)),
-                   the review's water example in SI units (Sec. 4; spec Sec. 13.1).
+                   the review's water example in SI units (Sec. 4; docs/model.md).
 * ``cost``         per-pair and per-particle cost of SDPD and DPD on this machine, against Table 1
                    ("less than 2x per pair") and Sec. 9 ("~6x per particle in 3D").
 * ``pairing``      the paired fraction and g(r) of the SDPD liquid for every kernel, 2D and 3D,

@@ -1,5 +1,5 @@
 """Experiment "fluctuations": the particle volume sets the thermal fluctuations in SDPD (review
-Eq. (8), Sec. 4; spec Sec. 13.1).
+Eq. (8), Sec. 4; docs/model.md).
 
     <v_i^2> = D k_B T / m_i = D k_B T / (rho0 V_i)
 
@@ -43,7 +43,7 @@ WATER_T = 298.0      # K
 
 def water_table(volumes=(1e-3, 1e-9, 1e-15, 1e-21, 1e-24), rho0=WATER_RHO0, T=WATER_T):
     """Rows (V [m^3], particle size V^(1/3) [m], m [kg], per-component rms sqrt(k_B T/m) [m/s],
-    3D rms speed [m/s]) for water (review Sec. 4; spec Sec. 13.1)."""
+    3D rms speed [m/s]) for water (review Sec. 4; docs/model.md)."""
     from scipy.constants import k as k_B
     rows = []
     for V in volumes:
@@ -86,7 +86,7 @@ def _sdpd_run(spacing, box_len, kT, steps, seed, rho0=1.0, c0=1.0, eta=0.5):
     st = fluid_state("square", (n, n), spacing=box_len / n, rho0=rho0, kT=kT, seed=seed)
     d = st.spacing
     model = IsothermalSDPD(LucyKernel(3.0 * d, 2), TaitEOS(rho0=rho0, c0=c0), eta=eta, kT=kT)
-    # the same fraction of the viscous limit 0.125 Delta^2/nu at every resolution (spec Sec. 11.1),
+    # the same fraction of the viscous limit 0.125 Delta^2/nu at every resolution (docs/model.md),
     # so the O(dt) temperature bias is the same relative error at every point
     dt = 0.8 * min(0.125 * d * d / (eta / rho0), 0.25 * d / c0)
     sim = Simulation(st, model, VelocityVerlet(dt), seed=seed + 100)
@@ -98,7 +98,7 @@ def _sdpd_run(spacing, box_len, kT, steps, seed, rho0=1.0, c0=1.0, eta=0.5):
 
 def _dpd_run(number_density, box_len, kT, steps, seed):
     st = random_fluid_state((box_len,) * 3, number_density, kT, mass=1.0, seed=seed)
-    # the GW fluid's compressibility a rho ~ 75 kT held: a = 75 kT/rho (spec Sec. 13.12)
+    # the GW fluid's compressibility a rho ~ 75 kT held: a = 75 kT/rho (docs/dpd.md)
     model = DPD(a=75.0 * kT / number_density, gamma=4.5, kT=kT, rc=1.0)
     sim = Simulation(st, model, VelocityVerlet(0.01), seed=seed + 100)
     sim.run(300)  # relax the random start (its overlaps heat the fluid at first)

@@ -59,7 +59,7 @@ def sdpd_viscosity(s, box=(24.0, 8.0), t_end=12.0, seed=1):
     st = fluid_state("square", (nx, ny), spacing=box[0] / nx, rho0=f["rho0"], kT=f["kT"], seed=seed)
     d = st.spacing
     model = IsothermalSDPD(LucyKernel(3.0 * d, 2), TaitEOS(rho0=f["rho0"], c0=f["c0"]), eta=f["eta"], kT=f["kT"])
-    dt = 0.02 * d * d  # viscous limit 0.125 Delta^2 / nu = 0.0625 Delta^2 (spec Sec. 11.1)
+    dt = 0.02 * d * d  # viscous limit 0.125 Delta^2 / nu = 0.0625 Delta^2 (docs/model.md)
     sim = Simulation(st, model, VelocityVerlet(dt), seed=seed + 1)
     period = max(1, int(round(0.2 / dt)))
     r = measure_shear_viscosity(sim, f["U"], t_end, kT=f["kT"], period=period, modes=((0, 1),), t_min=1.0)

@@ -15,14 +15,39 @@ state (the engine re-sorts particles; select them by type, id or field, never by
 ``sim.thermo()`` reports both under the force's ``name`` (``E_<name>``, ``P_<name>``) and adds the
 virial to the pressure.  A force that needs per-particle data declares it in ``fields()``
 (:class:`sdpd.fields.Field`); the state then carries it through re-sorting, checkpoints and the
-writers.  ``to_dict()`` describes it for checkpoints (``"type"`` names it in the table of
-:func:`sdpd.io.checkpoint.force_from_dict`).
+writers.  ``to_dict()`` describes it (``"type"`` plus its parameters) and :meth:`Force.from_dict`
+rebuilds it; a force class is registered once under its type name with :func:`register_force`,
+which makes it known to checkpoints and case files (``[[forces]]``) alike.
 """
 from __future__ import annotations
 
 import abc
 
-__all__ = ["Force"]
+__all__ = ["Force", "register_force", "force_from_dict", "FORCE_TYPES"]
+
+#: type name -> Force class (register_force)
+FORCE_TYPES: dict = {}
+
+
+def register_force(type_name: str):
+    """Class decorator: register a Force class under ``type_name`` (its ``to_dict()["type"]``)."""
+    def deco(cls):
+        if not (isinstance(cls, type) and issubclass(cls, Force)):
+            raise TypeError(f"register_force: {cls!r} is not a Force class")
+        if type_name in FORCE_TYPES and FORCE_TYPES[type_name] is not cls:
+            raise ValueError(f"register_force: {type_name!r} is already registered to {FORCE_TYPES[type_name].__name__}")
+        FORCE_TYPES[type_name] = cls
+        return cls
+    return deco
+
+
+def force_from_dict(d: dict, **context):
+    """The force a ``to_dict()`` describes (``context``: e.g. ``model_from_dict`` and
+    ``type_names`` for forces that hold a pair model)."""
+    name = d.get("type")
+    if name not in FORCE_TYPES:
+        raise ValueError(f"unknown force type {name!r}; registered: {sorted(FORCE_TYPES)}")
+    return FORCE_TYPES[name].from_dict(d, **context)
 
 
 class Force(abc.ABC):
@@ -47,3 +72,8 @@ class Force(abc.ABC):
     @abc.abstractmethod
     def to_dict(self) -> dict:
         """Parameters with ``"type"``: enough to rebuild it from a checkpoint."""
+
+    @classmethod
+    def from_dict(cls, d: dict, **context):
+        """Rebuild from :meth:`to_dict` (default: the parameters are the constructor's keywords)."""
+        return cls(**{k: v for k, v in d.items() if k != "type"})

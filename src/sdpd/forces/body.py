@@ -1,17 +1,17 @@
-"""External body forces (SDPD-spec Secs. 13.6, 13.7), added to the force after each pair pass.
+"""External body forces (docs/walls-and-flows.md), added to the force after each pair pass.
 
 Register with :meth:`sdpd.Simulation.add_force`; each is a :class:`~sdpd.forces.base.Force`
 whose one job is to add m_i g to the force of its particles:
 
 * :class:`BodyForce` -- a constant acceleration g (force per unit mass) on the particles of
-  the selected types: f_i += m_i g (pressure-driven channel flow: Poiseuille, spec Sec. 13.6).
+  the selected types: f_i += m_i g (pressure-driven channel flow: Poiseuille, docs/walls-and-flows.md).
 * :class:`ReversePoiseuilleForce` -- +g along x for 0 <= y < L_y/2 and -g above (Backer et al.
-  2005, spec Sec. 13.7): two opposite Poiseuille flows in a periodic box, no walls.
+  2005, docs/walls-and-flows.md): two opposite Poiseuille flows in a periodic box, no walls.
 
 Particles are selected by type (``state.type``), never by index (the engine re-sorts them).
 A body force has no virial in a periodic box (sum_i x_i . F_i depends on where the box is cut)
 and no energy column: ``virial`` and ``energy`` stay None.  The time-step limit dt <= 0.25 sqrt(Delta/|a|)
-(spec Sec. 11.1) sees them through the total force.
+(docs/model.md) sees them through the total force.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .base import Force
+from .base import Force, register_force
 
 __all__ = ["BodyForce", "ReversePoiseuilleForce"]
 
@@ -35,6 +35,7 @@ def _vector(g, name):
     return g
 
 
+@register_force("body_force")
 class BodyForce(Force):
     """Constant acceleration ``acceleration`` [length/time^2] on the particles whose type is in
     ``types`` (default: every type), f_i += m_i g.  A scalar means g along x."""
@@ -62,8 +63,9 @@ class BodyForce(Force):
         return f"BodyForce({self.acceleration.tolist()}, types={self.types})"
 
 
+@register_force("reverse_poiseuille")
 class ReversePoiseuilleForce(Force):
-    """f_x,i = +m_i g for y_i < L_y/2 and -m_i g otherwise (spec Sec. 13.7).
+    """f_x,i = +m_i g for y_i < L_y/2 and -m_i g otherwise (docs/walls-and-flows.md).
 
     Steady profile: u_x = +-(g/(2 nu)) y' (L_y/2 - y') in each half, y' from the half's lower
     edge, peak g L_y^2 / (32 nu); :func:`sdpd.analysis.reference_flows.reverse_poiseuille_profile`.

@@ -12,11 +12,11 @@ columns ``E_bond``, ``P_bond`` / ``E_angle``, ``P_angle``).  A Lees-Edwards box 
 """
 from __future__ import annotations
 
-from .base import Force
+from .base import Force, register_force
 from .bond_potentials import (FENEBond, HarmonicAngle, HarmonicBond, angle_forces, bond_forces,
                               potential_from_dict)
 
-__all__ = ["BondForce", "AngleForce", "HarmonicBond", "FENEBond", "HarmonicAngle", "topology_force_from_dict"]
+__all__ = ["BondForce", "AngleForce", "HarmonicBond", "FENEBond", "HarmonicAngle"]
 
 
 class _TopologyForce(Force):
@@ -51,20 +51,22 @@ class _TopologyForce(Force):
     def to_dict(self):
         return {"type": self.group[:-1] + "_force", "name": self.name, "potential": self.potential.to_dict()}
 
+    @classmethod
+    def from_dict(cls, d, **context):
+        return cls(potential_from_dict(d["potential"]), name=d.get("name"))
 
+
+@register_force("bond_force")
 class BondForce(_TopologyForce):
     """Forces of the ``"bonds"`` group with a bond potential (HarmonicBond, FENEBond)."""
     group = "bonds"
     _kernel = staticmethod(bond_forces)
 
 
+@register_force("angle_force")
 class AngleForce(_TopologyForce):
     """Forces of the ``"angles"`` group with an angle potential (HarmonicAngle)."""
     group = "angles"
     _kernel = staticmethod(angle_forces)
 
-
-def topology_force_from_dict(d: dict):
-    cls = {"bond_force": BondForce, "angle_force": AngleForce}[d["type"]]
-    return cls(potential_from_dict(d["potential"]), name=d.get("name"))
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..engine import PairEngine
 from ..models.base import PairModel
-from .base import Force
+from .base import Force, register_force
 
 __all__ = ["PairForce"]
 
@@ -30,6 +30,7 @@ __all__ = ["PairForce"]
 NOISE_STREAM = 0x5DEECE66D
 
 
+@register_force("pair_force")
 class PairForce(Force):
     """An extra pair model acting beside ``Simulation.model``.
 
@@ -68,3 +69,9 @@ class PairForce(Force):
 
     def to_dict(self):
         return {"type": "pair_force", "name": self.name, "model": self.model.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d, model_from_dict=None, type_names=("A",), **context):
+        if model_from_dict is None:
+            raise ValueError("PairForce.from_dict needs model_from_dict (sdpd.io.checkpoint.model_from_dict)")
+        return cls(model_from_dict(d["model"], type_names), name=d["name"])

@@ -1,4 +1,4 @@
-"""Time integration: DPD velocity Verlet (SDPD-spec Sec. 11.2, Groot & Warren 1997) and the
+"""Time integration: DPD velocity Verlet (docs/model.md, Groot & Warren 1997) and the
 energy-conserving splitting of non-isothermal SDPD (:class:`ThermalSplitting`, Secs. 11.4, 11.4a).
 
 One step, with forces f(t) from the previous step:
@@ -69,7 +69,7 @@ def _kick(v, f, inv_m, dt):
 
 
 class VelocityVerlet(Integrator):
-    """DPD velocity Verlet (spec Sec. 11.2).
+    """DPD velocity Verlet (docs/model.md).
 
     Parameters
     ----------
@@ -162,7 +162,7 @@ def _thermal_half_kick(dv, dU, v, f, f2, sc, inv_m, pi, vstar, h, energy_form, c
 
 
 class ThermalSplitting(Integrator):
-    """Energy-conserving velocity Verlet for non-isothermal SDPD (spec Secs. 11.2, 11.4, 11.4a).
+    """Energy-conserving velocity Verlet for non-isothermal SDPD (docs/model.md).
 
     It integrates any model with an internal-energy (``field = "U"``) or entropy (``"S"``)
     variable whose pair function follows ThermalSDPD's channels; ``books_compression_work``
@@ -180,16 +180,16 @@ class ThermalSplitting(Integrator):
       Entropy form: S_i is not changed by it, so E = KE + sum_i U_i is conserved to O(dt^2)
       without drift.  Energy form: each half kick's kinetic-energy change is taken from the
       internal energies, dU_i = -h (P_i/d_i^2) sum_j F_ij r_ij.v*_ij (the compression work of
-      spec Sec. 7) plus a per-particle remainder that makes the sum exact
+      docs/thermal.md) plus a per-particle remainder that makes the sum exact
       (:func:`_thermal_half_kick`).
     * **Fluctuation-dissipation.**  The pair increments -Gamma'_ij v*_ij dt + dp~_ij (spec
       Secs. 6.2-6.3) at the velocities of the pass, for all pairs at once, with energy
-      reinjection as in SER (spec Sec. 11.4a): each particle of a pair gets -(1/2) f^{D+R}_ij.v*_ij
+      reinjection as in SER (docs/thermal.mda): each particle of a pair gets -(1/2) f^{D+R}_ij.v*_ij
       plus an antisymmetric mass term (1/4)(1/m_i - 1/m_j)|f^{D+R}_ij|^2 dt, and the quadratic
       remainder of the kinetic-energy change is booked on the particle that receives it.  Summed
       this is exactly -Delta KE; in expectation it is the Ito term
-      -(1/4) sum_j (1/m_i + 1/m_j) tr K_ij dt of spec Sec. 7.
-    * **Heat conduction.**  q_ij = -2 kappa g_ij T_ij + C_ij zeta_ij/sqrt(dt) (rates, spec Sec. 6)
+      -(1/4) sum_j (1/m_i + 1/m_j) tr K_ij dt of docs/thermal.md
+    * **Heat conduction.**  q_ij = -2 kappa g_ij T_ij + C_ij zeta_ij/sqrt(dt) (rates, docs/thermal.md)
       added to U_i and taken from U_j, half in each kick (antisymmetric, exact).
 
     The energy form therefore conserves E = sum_i (m_i v_i^2/2 + U_i) to round-off at every step,

@@ -1,4 +1,4 @@
-"""Time-step limits (SDPD-spec Sec. 11.1), with Delta the particle spacing (not rc):
+"""Time-step limits (docs/model.md), with Delta the particle spacing (not rc):
 
     acoustic   dt <= 0.25 Delta / (c + |v|_max)
     viscous    dt <= 0.125 Delta^2 / nu,  nu = eta / rho0
@@ -7,7 +7,7 @@
                (non-isothermal models; C_i the particle's heat capacity)
 
 The acoustic limit uses Delta because with rc LAMMPS's own rule admits dt = 0.05 at c0 = 10,
-Delta = 1, rc = 3, which blows up (shared/peers/README.md).
+Delta = 1, rc = 3, which blows up (measured with LAMMPS 22 Jul 2025, DPD-SMOOTH).
 """
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ def check_timestep(dt, limits, policy="refuse"):
         return
     names = [k for k in ("acoustic", "viscous", "force", "thermal") if k in limits]
     which = min(names, key=lambda k: limits[k])
-    msg = (f"dt = {dt:g} exceeds the {which} limit {limits[which]:.4g} (spec Sec. 11.1; limits: "
+    msg = (f"dt = {dt:g} exceeds the {which} limit {limits[which]:.4g} (docs/model.md; limits: "
            + ", ".join(f"{k} {limits[k]:.4g}" for k in names) + ")")
     if policy == "refuse":
         raise TimeStepError(msg + "; reduce dt, or pass dt_policy='warn' to run anyway")

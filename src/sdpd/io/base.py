@@ -73,7 +73,7 @@ def particle_field(sim, name, order):
 
     position: x in [0, L) [length]; velocity [length/time]; image (int32); mass; id (int64);
     type (int32 index into ``state.type_names``); density: SPH mass density rho_i = m_i d_i
-    (d_i = sum_j W_ij, self term included; spec Sec. 1) of the last force evaluation; any other
+    (d_i = sum_j W_ij, self term included; docs/model.md) of the last force evaluation; any other
     name: ``state.extra[name]``.
     """
     st = sim.state

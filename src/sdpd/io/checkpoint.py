@@ -6,20 +6,20 @@
 
 What makes the continuation bit-identical (checked by ``tests/test_checkpoint.py``):
 
-* The pair noise is keyed by (seed, step, global ids) (spec Sec. 5.3, 11.6): the seed and the
+* The pair noise is keyed by (seed, step, global ids) (docs/model.md): the seed and the
   step are stored exactly; there is no other generator state.
 * Every per-particle array is stored **in the engine's current order** (not sorted by id): the
   particles are re-sorted by cell at every neighbour rebuild, and the order fixes the summation
   order of the pair sums.
 * The forces of the last evaluation (``sim.f``), which the DPD velocity Verlet reuses in the
-  next step's drift (spec Sec. 11.2), are stored, not recomputed: they were evaluated at the
+  next step's drift (docs/model.md), are stored, not recomputed: they were evaluated at the
   force-evaluation velocity v~, with that step's noise.  So is every other (N, ...) array the
   Simulation, its integrator or its engine holds (v~, split forces, thermal variables, ...), found
   generically, so that later integrators are covered without a change here.
 * The neighbour list is rebuilt on load from the float64 positions of its last build, without
   re-sorting, which gives the identical CSR list (the same pairs in the same order) and the same
   rebuild reference, so the next rebuild happens at the same step as in the uninterrupted run.
-* Lees-Edwards shear (spec Sec. 12): the shear rate, whether the sheared code path is on, the
+* Lees-Edwards shear (docs/walls-and-flows.md): the shear rate, whether the sheared code path is on, the
   time origin of the offset delta(t) = gamma-dot L_y t (the Lees-Edwards clock, equal to the
   simulation time) and the crossing count are stored; the sheared list is rebuilt from its build
   positions with the offset and the y images of its build, so its pairs and its next rebuild
@@ -248,7 +248,7 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     stores the resolved case there).
     """
     import h5py
-    from .. import __version__
+    from .._version import __version__
     global _writes
     path = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(path))
@@ -393,21 +393,12 @@ def read_checkpoint_info(path) -> dict:
 
 def force_from_dict(d, type_names=("A",)):
     """The :class:`sdpd.forces.base.Force` a ``to_dict()`` describes."""
-    from ..forces import body
-    from ..forces.bonded import topology_force_from_dict
-    from ..forces.pair import PairForce
-    d = dict(d)
-    name = d.get("type")
-    if name in ("bond_force", "angle_force"):
-        return topology_force_from_dict(d)
-    if name == "pair_force":
-        return PairForce(model_from_dict(d["model"], type_names), name=d["name"])
-    table = {"body_force": body.BodyForce, "reverse_poiseuille": body.ReversePoiseuilleForce}
-    if name not in table:
-        known = sorted(table) + ["angle_force", "bond_force", "pair_force"]
-        raise CheckpointError(f"force {name!r} is not one of {known}; pass forces=[...] to load_checkpoint")
-    d.pop("type")
-    return table[name](**d)
+    from .. import forces  # noqa: F401  (registers the built-in forces)
+    from ..forces.base import force_from_dict as _from_dict
+    try:
+        return _from_dict(d, model_from_dict=model_from_dict, type_names=type_names)
+    except ValueError as exc:
+        raise CheckpointError(f"{exc}; pass forces=[...] to load_checkpoint") from None
 
 
 def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool = False,

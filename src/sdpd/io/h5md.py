@@ -66,7 +66,7 @@ class H5MDWriter(FileOperation):
 
     # ------------------------------------------------------------------ file structure
     def _create(self, f, sim):
-        from .. import __version__
+        from .._version import __version__
         st = sim.state
         h = f.require_group("h5md")
         h.attrs["version"] = np.array([1, 1], dtype=np.int32)

@@ -97,7 +97,7 @@ def plot_thermo(csv_path, png_path=None):
 def plot_profile(csv_path, png_path=None):
     """Plot a profile CSV (position, value[, error]) with error bars; returns the PNG path."""
     cols = _read_columns(csv_path)
-    if "centre" in cols:  # a slab profile of sdpd.io.profiles (issue 5)
+    if "centre" in cols:  # a slab profile of sdpd.io.profiles
         return plot_slab_profile(csv_path, png_path, cols)
     if "position" not in cols or "value" not in cols:
         return None

@@ -1,4 +1,4 @@
-"""Time-averaged profiles along an axis (SDPD-spec Secs. 13.6, 13.7): density, velocity,
+"""Time-averaged profiles along an axis (docs/walls-and-flows.md): density, velocity,
 temperature and stress (kinetic + pair, Irving-Kirkwood) in slabs, with block-average error bars.
 
     prof = ProfileLogger(axis=1, bins=30, period=10, types=[0])
@@ -40,7 +40,7 @@ whatever the ``types`` selection (fluid-wall pairs of a channel included, for th
 segment inside [lo, hi)); the kinetic part and the other columns use the selected types only.
 External (body) forces are not stresses and do not enter.  For a flow u_x(y) along y slabs the
 shear stress is s_yx = -(x-momentum flux across y planes): eta du_x/dy in a Newtonian fluid.
-The ER-SDPD friction is not central (spec Sec. 9.1), so s_xy != s_yx.
+The ER-SDPD friction is not central (docs/model.md), so s_xy != s_yx.
 
 A flow gradient inside a slab adds (du/dy * width)^2 m/12 to kT: use slabs narrow enough.
 """

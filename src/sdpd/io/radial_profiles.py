@@ -1,5 +1,5 @@
 """Time-averaged velocity profiles against the distance to a cylinder's axis (curved walls,
-SDPD-spec Sec. 12; :mod:`sdpd.boundaries.curved`), with block-average error bars.
+docs/walls-and-flows.md; :mod:`sdpd.boundaries.curved`), with block-average error bars.
 
     prof = RadialProfileLogger(walls.walls[0], lo=8.0, hi=20.0, bins=12, period=10)
     sim.loggers.append(prof)

@@ -6,9 +6,9 @@ type indices and type names, plus the step, the time and (when given a Simulatio
 seed, the time step and the model/integrator description as JSON text.  ``read_state`` gives
 back a :class:`sdpd.State` and that metadata, so a run can be continued with
 ``Simulation(state, ..., seed=meta["seed"], step=meta["step"])``.  The pair noise is keyed by
-(seed, step, ids) (spec Sec. 5.3), so the continuation draws the same random numbers as an
+(seed, step, ids) (docs/model.md), so the continuation draws the same random numbers as an
 uninterrupted run; it is not bit-identical to one, because the restart evaluates the first
-dissipative force with v(t) instead of the integrator's predicted velocity (spec Sec. 11.2).
+dissipative force with v(t) instead of the integrator's predicted velocity (docs/model.md).
 
 The archive holds only numeric and fixed-width string arrays; it is read with
 ``allow_pickle=False``.  A ``.gsd`` name writes a one-frame HOOMD GSD file instead

@@ -1,13 +1,13 @@
-"""Isothermal SDPD of Español & Revenga (SDPD-spec Sec. 5; review Eqs. (13), (3)-(5)).
+"""Isothermal SDPD of Español & Revenga (docs/model.md; review Eqs. (13), (3)-(5)).
 
-Equations (spec Sec. 5.1), with number densities d_i = sum_j W_ij (self term included),
+Equations (docs/model.md), with number densities d_i = sum_j W_ij (self term included),
 F_ij = -W'(r_ij)/r_ij >= 0, e_ij = r_ij/r_ij, v_ij = v_i - v_j:
 
     m_i dv_i/dt = sum_j (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij                    (conservative)
                 - sum_j F_ij/(d_i d_j) [a v_ij + b e_ij (e_ij . v_ij)]      (dissipative)
                 + sum_j dp~_ij/dt                                          (random)
 
-with the dimension-correct viscous coefficients (spec Sec. 5.1)
+with the dimension-correct viscous coefficients (docs/model.md)
 
     a = (D+2) eta/D - zeta,     b = (D+2) [zeta + (D-2) eta/D]
 
@@ -15,7 +15,7 @@ with the dimension-correct viscous coefficients (spec Sec. 5.1)
 LAMMPS uses it, gives eta_eff = 25/24 eta and a spurious bulk viscosity 5 eta/12).
 
 Random force, fluctuation-dissipation <dp~ dp~^T> = 2 k_B T Gamma_ij dt with
-Gamma_ij = F_ij/(d_i d_j) (a I + b e e^T) (spec Sec. 5.2):
+Gamma_ij = F_ij/(d_i d_j) (a I + b e e^T) (docs/model.md):
 
 * ``noise="vector"`` (default, construction (C)): xi ~ (0, I_D),
   dp~ = sqrt(dt) [s_par (e.xi) e + s_perp (xi - (e.xi) e)],
@@ -24,7 +24,7 @@ Gamma_ij = F_ij/(d_i d_j) (a I + b e e^T) (spec Sec. 5.2):
   dp~ = [A dWbar^S + B (tr dW/D) I] . e, A^2 = 4 k_B T a F/(dd), B^2 = 2 k_B T (D b - (D-2) a) F/(dd).
 
 Random numbers: ``distribution="uniform"`` (unit-variance uniform, default) or ``"gaussian"``
-(spec Sec. 11.6), from the pair-keyed counter-based generator (:mod:`sdpd.physics.noise`).
+(docs/architecture.md), from the pair-keyed counter-based generator (:mod:`sdpd.physics.noise`).
 """
 from __future__ import annotations
 
@@ -47,7 +47,7 @@ _A, _B, _KT2DT, _NOISE, _DIST, _SQAB, _SQA, _SQ2A, _SQTR, _INVD, _HAS_Z = range(
 
 
 def viscous_coefficients(eta: float, zeta: float, dim: int):
-    """(a, b) of spec Sec. 5.1: a = (D+2) eta/D - zeta, b = (D+2)[zeta + (D-2) eta/D]."""
+    """(a, b) of docs/model.md: a = (D+2) eta/D - zeta, b = (D+2)[zeta + (D-2) eta/D]."""
     D = dim
     a = (D + 2) * eta / D - zeta
     b = (D + 2) * (zeta + (D - 2) * eta / D)
@@ -56,7 +56,7 @@ def viscous_coefficients(eta: float, zeta: float, dim: int):
 
 @nb.njit(cache=True, inline="always", fastmath=True)
 def projected_vector_noise(key, dist, sgn, has_z, ex, ey, ez, spar, sperp):
-    """Construction (C) of spec Sec. 5.2: s_par (e.xi) e + s_perp (xi - (e.xi) e), xi the pair's
+    """Construction (C) of docs/model.md: s_par (e.xi) e + s_perp (xi - (e.xi) e), xi the pair's
     three numbers with the lower id's sign (even in e, so antisymmetric only through ``sgn``);
     ``has_z`` = 0 drops the z number in 2D.  Shared by IsothermalSDPD and ThermalSDPD."""
     x0, x1, x2 = normal3(key, dist)
@@ -116,7 +116,7 @@ def isothermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
 
 
 class IsothermalSDPD(PairModel):
-    """Isothermal SDPD (spec Sec. 5).
+    """Isothermal SDPD (docs/model.md).
 
     Parameters
     ----------
@@ -196,7 +196,7 @@ class IsothermalSDPD(PairModel):
         return self.eos.pressure(state.mass * d)
 
     def free_energy(self, state, d):
-        """sum_i Psi(V_i), V_i = 1/d_i (spec Sec. 5.4)."""
+        """sum_i Psi(V_i), V_i = 1/d_i (docs/model.md)."""
         return float(np.sum(self.eos.free_energy(1.0 / d, state.mass)))
 
     def to_dict(self) -> dict:

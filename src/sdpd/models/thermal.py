@@ -1,16 +1,16 @@
-"""Non-isothermal SDPD: entropy and internal-energy forms (SDPD-spec Secs. 6, 7, 7.1, 8).
+"""Non-isothermal SDPD: entropy and internal-energy forms (docs/thermal.md).
 
 Per particle: position, velocity, and either the internal energy U_i (``form="energy"``,
 review Eq. (2)) or the entropy S_i (``form="entropy"``, review Eq. (1)); the thermodynamics
 of a particle comes from a fundamental relation U(S, V) (:mod:`sdpd.physics.thermodynamics`), giving
 T_i, P_i and the heat capacity C_i at V_i = 1/d_i.
 
-Momentum equation (spec Secs. 6.1, 7), F_ij = -W'(r_ij)/r_ij, g_ij = F_ij/(d_i d_j),
-Gamma_ij = g_ij [a I + b e e^T] with a, b from (eta, zeta, D) as in spec Sec. 5.1:
+Momentum equation (docs/thermal.md), F_ij = -W'(r_ij)/r_ij, g_ij = F_ij/(d_i d_j),
+Gamma_ij = g_ij [a I + b e e^T] with a, b from (eta, zeta, D) as in docs/model.md:
 
     m_i dv_i = sum_j (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij dt - sum_j Gamma'_ij v_ij dt + sum_j dp~_ij
 
-Internal energy (spec Sec. 7):
+Internal energy (docs/thermal.md):
 
     dU_i = -(P_i/d_i^2) sum_j F_ij r_ij.v_ij dt                 reversible compression work
            + (1/2) sum_j v_ij.Gamma'_ij v_ij dt                  viscous heating
@@ -18,13 +18,13 @@ Internal energy (spec Sec. 7):
            - (1/4) sum_j (1/m_i + 1/m_j) tr K_ij dt              Ito term
            - (1/2) sum_j v_ij.dp~_ij + sum_j C_ij dV_ij          random work, random heat flux
 
-Noise (spec Sec. 6.2): <dp~ dp~^T> = K_ij dt with K_ij = 4 k_B (T_i T_j/(T_i + T_j)) Gamma_ij,
+Noise (docs/thermal.md): <dp~ dp~^T> = K_ij dt with K_ij = 4 k_B (T_i T_j/(T_i + T_j)) Gamma_ij,
 heat noise C_ij^2 = 4 k_B kappa T_i T_j g_ij, dV_ij = -dV_ji.  Constructions:
-``noise="vector"`` (spec Sec. 5.2 (C), one D-vector per pair, default) or ``noise="review"``
-(review Eqs. (3)-(5), spec Sec. 8: A e_ij W_ij + B e_ij x T_ij, four numbers in 3D with the heat
+``noise="vector"`` (docs/model.md (C), one D-vector per pair, default) or ``noise="review"``
+(review Eqs. (3)-(5), docs/thermal.md: A e_ij W_ij + B e_ij x T_ij, four numbers in 3D with the heat
 noise, A^2 = 4 k_B h_ij (a+b) g_ij, B^2 = 4 k_B h_ij a g_ij, h_ij = T_iT_j/(T_i+T_j)).
 
-k_B corrections (spec Secs. 6.3, 7.1), ``kB_corrections=True`` by default, with the measure
+k_B corrections (docs/thermal.md), ``kB_corrections=True`` by default, with the measure
 convention ``kB_measure``:
 
 * ``"ER"`` (default; Espanol-Revenga / Faure et al. 2016): Gamma' = (1 - d_ij) Gamma,
@@ -35,10 +35,10 @@ convention ``kB_measure``:
   +2 kappa k_B sum_j g_ij (T_j/C_i - T_i/C_j); identity 1/<1/T_i> = T_kin.
 
 ``fluctuations=False`` is the deterministic limit k_B -> 0: no noise and no k_B terms (SPH
-with heat conduction); the H-theorem then reads (spec Sec. 13.14)
+with heat conduction); the H-theorem then reads (docs/thermal.md)
 dS/dt = sum_i phi_i/T_i + kappa sum_ij g_ij T_ij^2/(T_i T_j) >= 0.
 
-Time integration: :class:`sdpd.integrators.schemes.ThermalSplitting` (spec Secs. 11.4, 11.4a).  The
+Time integration: :class:`sdpd.integrators.schemes.ThermalSplitting` (docs/thermal.md).  The
 pair function returns, besides the forces, each particle's internal-energy rate from the pair
 (one scalar channel); see the integrator for how exact energy conservation is obtained.
 """
@@ -76,7 +76,7 @@ class ThermalDomainError(SimulationError):
 
 @nb.njit(cache=True, inline="always", fastmath=True)
 def thermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
-    """Forces on i from j and two scalar channels (spec Secs. 6-8).
+    """Forces on i from j and two scalar channels (docs/thermal.md).
 
     Returns (conservative, dissipative, random force, s0_i, s0_j, s1_i, s1_j): s0 = the pair's
     dissipative internal-energy rate of i and j (reinjected work of the dissipative and random
@@ -149,7 +149,7 @@ def thermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
 
 
 class ThermalSDPD(ThermalModel):
-    """Non-isothermal SDPD (spec Secs. 6-8).
+    """Non-isothermal SDPD (docs/thermal.md).
 
     Parameters
     ----------
@@ -164,13 +164,13 @@ class ThermalSDPD(ThermalModel):
     form : {"energy", "entropy"}
         Evolved thermal variable: U_i (``state.extra["U"]``) or S_i (``state.extra["S"]``).
     kB_corrections : bool
-        Include the O(k_B/C) terms (spec Sec. 6.3), default True.
+        Include the O(k_B/C) terms (docs/thermal.md), default True.
     kB_measure : {"ER", "energy"}
-        Equilibrium-measure convention of spec Sec. 7.1 (default "ER").
+        Equilibrium-measure convention of docs/thermal.md (default "ER").
     noise : {"vector", "review"}
-        Random-force construction: spec Sec. 5.2 (C) or review Eqs. (3)-(5) (spec Sec. 8).
+        Random-force construction: docs/model.md (C) or review Eqs. (3)-(5) (docs/thermal.md).
     distribution : {"uniform", "gaussian"}
-        Unit-variance random numbers (spec Sec. 11.6).
+        Unit-variance random numbers (docs/architecture.md).
     fluctuations : bool
         False: deterministic limit k_B -> 0 (no noise, no k_B terms).
     initial_temperature : float, optional

@@ -1,4 +1,4 @@
-"""Isothermal SDPD with frozen-particle walls: Morris no-slip (SDPD-spec Sec. 12).
+"""Isothermal SDPD with frozen-particle walls: Morris no-slip (docs/walls-and-flows.md).
 
 The pair function wraps :func:`~sdpd.models.isothermal.isothermal_pair` (one pair force, no
 copy): for a fluid particle A and a wall particle B it passes the relative velocity
@@ -93,7 +93,7 @@ def curved_wall_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
 
 
 class WallSDPD(IsothermalSDPD):
-    """Isothermal SDPD (spec Sec. 5) next to frozen-particle walls (spec Sec. 12, Morris).
+    """Isothermal SDPD (docs/model.md) next to frozen-particle walls (docs/walls-and-flows.md, Morris).
 
     Parameters
     ----------

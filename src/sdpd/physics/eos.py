@@ -1,8 +1,8 @@
-"""Isothermal equations of state P(rho) (SDPD-spec Sec. 4.1).
+"""Isothermal equations of state P(rho) (docs/model.md).
 
 An EOS gives the pressure P(rho) [pressure], the squared sound speed dP/drho [velocity^2],
-and the free energy per particle Psi(V) with Psi'(V) = -P(m/V) (spec Sec. 4.1), which makes
-H = KE + sum_i Psi(V_i) a conserved quantity of the friction-free dynamics (spec Sec. 5.4).
+and the free energy per particle Psi(V) with Psi'(V) = -P(m/V) (docs/model.md), which makes
+H = KE + sum_i Psi(V_i) a conserved quantity of the friction-free dynamics (docs/model.md).
 
 Pressures are evaluated once per particle per step, between the density and the force pass,
 by compiled vectorised code; the pair loop reads P_i / d_i^2 from the particle's fields.
@@ -108,7 +108,7 @@ class TaitEOS(EquationOfState):
         return self.c0 ** 2 * (rho / self.rho0) ** (self.gamma - 1.0)
 
     def free_energy(self, V, m):
-        """Psi(V) = B[(m/rho0)^gamma V^(1-gamma)/(gamma-1) + V] - P_b V (spec Sec. 4.1)."""
+        """Psi(V) = B[(m/rho0)^gamma V^(1-gamma)/(gamma-1) + V] - P_b V (docs/model.md)."""
         V = np.asarray(V, dtype=np.float64)
         g = self.gamma
         return self.B * ((m / self.rho0) ** g * V ** (1.0 - g) / (g - 1.0) + V) - self.background_pressure * V
@@ -122,7 +122,7 @@ class TaitEOS(EquationOfState):
 
 
 class LinearEOS(EquationOfState):
-    """Linear law P = c^2 (rho - rho0) + P_b (spec Sec. 4.1; Mirheo's ``Linear``).
+    """Linear law P = c^2 (rho - rho0) + P_b (docs/model.md; Mirheo's ``Linear``).
 
     Parameters: ``rho0`` [mass/length^D], ``c`` sound speed [length/time], ``background_pressure``.
     """
@@ -145,7 +145,7 @@ class LinearEOS(EquationOfState):
         return np.full_like(np.asarray(rho, dtype=np.float64), self.c ** 2)
 
     def free_energy(self, V, m):
-        """Psi(V) = -c^2 m ln V + (c^2 rho0 - P_b) V (spec Sec. 4.1)."""
+        """Psi(V) = -c^2 m ln V + (c^2 rho0 - P_b) V (docs/model.md)."""
         V = np.asarray(V, dtype=np.float64)
         return -self.c ** 2 * m * np.log(V) + (self.c ** 2 * self.rho0 - self.background_pressure) * V
 
@@ -158,7 +158,7 @@ class LinearEOS(EquationOfState):
 
 
 class IdealGasEOS(EquationOfState):
-    """Ideal-gas isotherm P = (rho/m_mol) k_B T0 = n k_B T0 (spec Sec. 4.1).
+    """Ideal-gas isotherm P = (rho/m_mol) k_B T0 = n k_B T0 (docs/model.md).
 
     Parameters: ``kT0`` = k_B T0 [energy], ``molecular_mass`` m_mol [mass], ``rho0`` reference
     density used for set-up and time-step estimates [mass/length^D].  c^2 = k_B T0 / m_mol.

@@ -1,6 +1,6 @@
 """Smoothing kernels W(r; r_c) and their positive kernel functions F(r) = -W'(r)/r.
 
-SDPD-spec Sec. 3.  Every kernel is parameterised by its support radius ``rc`` (W = 0 for
+docs/model.md  Every kernel is parameterised by its support radius ``rc`` (W = 0 for
 r >= rc) and normalised in D = 2 or 3 dimensions, ``\\int W(|r|) d^D r = 1``.  Internally a
 kernel is a shape written in a scaled variable u = r / h, with h = rc for Lucy and the
 Wendland family, h = rc/2 for the cubic (M4) spline and h = rc/3 for the quintic (M6) spline:
@@ -229,7 +229,7 @@ class Kernel:
 
 
 class LucyKernel(Kernel):
-    """Lucy kernel, W = N_D/rc^D (1+3q)(1-q)^3, q = r/rc (spec Sec. 3; LAMMPS DPD-SMOOTH).
+    """Lucy kernel, W = N_D/rc^D (1+3q)(1-q)^3, q = r/rc (docs/model.md; LAMMPS DPD-SMOOTH).
 
     F(r) = 12 N_D (1-q)^2 / rc^(D+2); in 3D F = 315/(4 pi rc^5)(1-q)^2.
     """
@@ -240,7 +240,7 @@ class LucyKernel(Kernel):
 
 
 class CubicSplineKernel(Kernel):
-    """Cubic (M4) spline with h = rc/2 (spec Sec. 3): 1 - 1.5s^2 + 0.75s^3 (s<1), 0.25(2-s)^3 (s<2)."""
+    """Cubic (M4) spline with h = rc/2 (docs/model.md): 1 - 1.5s^2 + 0.75s^3 (s<1), 0.25(2-s)^3 (s<2)."""
     name = "cubic"
     h_over_rc = 0.5
     norm = {2: 10.0 / (7.0 * math.pi), 3: 1.0 / math.pi}
@@ -248,7 +248,7 @@ class CubicSplineKernel(Kernel):
 
 
 class QuinticSplineKernel(Kernel):
-    """Quintic (M6) spline with h = rc/3 (spec Sec. 3): (3-s)^5 - 6(2-s)^5 + 15(1-s)^5 piecewise."""
+    """Quintic (M6) spline with h = rc/3 (docs/model.md): (3-s)^5 - 6(2-s)^5 + 15(1-s)^5 piecewise."""
     name = "quintic"
     h_over_rc = 1.0 / 3.0
     norm = {2: 7.0 / (478.0 * math.pi), 3: 1.0 / (120.0 * math.pi)}
@@ -256,7 +256,7 @@ class QuinticSplineKernel(Kernel):
 
 
 class WendlandC2Kernel(Kernel):
-    """Wendland C2, (1-q)^4 (1+4q), h = rc (spec Sec. 3; Mirheo's kernel). F = 20 N_D (1-q)^3/rc^(D+2)."""
+    """Wendland C2, (1-q)^4 (1+4q), h = rc (docs/model.md; Mirheo's kernel). F = 20 N_D (1-q)^3/rc^(D+2)."""
     name = "wendland_c2"
     norm = {2: 7.0 / math.pi, 3: 21.0 / (2.0 * math.pi)}
     positive_definite_dims = (1, 2, 3)
@@ -264,7 +264,7 @@ class WendlandC2Kernel(Kernel):
 
 
 class WendlandC4Kernel(Kernel):
-    """Wendland C4, (1-q)^6 (1+6q+35q^2/3) (spec Sec. 3). F = (56/3) N_D (1+5q)(1-q)^5/rc^(D+2)."""
+    """Wendland C4, (1-q)^6 (1+6q+35q^2/3) (docs/model.md). F = (56/3) N_D (1+5q)(1-q)^5/rc^(D+2)."""
     name = "wendland_c4"
     norm = {2: 9.0 / math.pi, 3: 495.0 / (32.0 * math.pi)}
     positive_definite_dims = (1, 2, 3)
@@ -272,7 +272,7 @@ class WendlandC4Kernel(Kernel):
 
 
 class WendlandC6Kernel(Kernel):
-    """Wendland C6, (1-q)^8 (1+8q+25q^2+32q^3) (spec Sec. 3). F = 22 N_D (1+7q+16q^2)(1-q)^7/rc^(D+2)."""
+    """Wendland C6, (1-q)^8 (1+8q+25q^2+32q^3) (docs/model.md). F = 22 N_D (1+7q+16q^2)(1-q)^7/rc^(D+2)."""
     name = "wendland_c6"
     norm = {2: 78.0 / (7.0 * math.pi), 3: 1365.0 / (64.0 * math.pi)}
     positive_definite_dims = (1, 2, 3)

@@ -1,11 +1,11 @@
-"""Counter-based pair random numbers (SDPD-spec Sec. 5.3, Sec. 11.6).
+"""Counter-based pair random numbers (docs/model.md, Sec. 11.6).
 
 A pair's random numbers are a pure function of ``(seed, step, min(id_i, id_j), max(id_i, id_j),
 stream)``: a splitmix64 finaliser applied to a combination of the keys.  Nothing is stored
 between steps, so trajectories do not depend on thread count, loop order, restarts or (later)
 the MPI layout: whoever computes the pair gets the same numbers.
 
-Two distributions are offered (spec Sec. 11.6):
+Two distributions are offered (docs/architecture.md):
 
 * ``uniform`` (default): xi = sqrt(3) (2u - 1), mean 0, variance 1; three per 64-bit hash.
   Weak order O(dt) like the Gaussian in DPD/SDPD practice; about 8x cheaper.

@@ -1,4 +1,4 @@
-"""Fundamental relations of a fluid particle (SDPD-spec Sec. 4.2).
+"""Fundamental relations of a fluid particle (docs/thermal.md).
 
 A non-isothermal SDPD particle is a small thermodynamic system of fixed mass m holding a
 number of molecules N_m = m / m_mol.  Its thermodynamics follows from one function, the
@@ -19,7 +19,7 @@ volume V = 1/d [length^D] and mass m [mass], and gives
 Provided: :class:`IdealGasParticle` (heat capacity per molecule selectable),
 :class:`TaitThermalParticle` (a Tait or any isothermal liquid plus a thermal part, no thermal
 pressure), :class:`VanDerWaalsParticle` (only with ``experimental=True``: ill-posed inside the
-spinodal without gradient terms, spec Sec. 4.2).  Add your own by subclassing
+spinodal without gradient terms, docs/thermal.md).  Add your own by subclassing
 :class:`FundamentalRelation` and implementing the five functions consistently (the test suite's
 ``check_relation`` helper verifies T = dU/dS and P = -dU/dV by finite differences).
 
@@ -47,7 +47,7 @@ def _pos(cls, name, value):
 
 
 class FundamentalRelation:
-    """Interface: U(S, V) of a particle of mass m and its derivatives (spec Sec. 4.2)."""
+    """Interface: U(S, V) of a particle of mass m and its derivatives (docs/thermal.md)."""
 
     kB = 1.0
 
@@ -83,7 +83,7 @@ class FundamentalRelation:
 
 
 class IdealGasParticle(FundamentalRelation):
-    """Ideal gas of N_m = m/m_mol molecules with heat capacity c_v k_B per molecule (spec Sec. 4.2):
+    """Ideal gas of N_m = m/m_mol molecules with heat capacity c_v k_B per molecule (docs/thermal.md):
 
         C = c_v N_m k_B,   U = C T,   P V = N_m k_B T,
         S(U, V) = C ln(U / C) + N_m k_B ln V     (additive constant 0)
@@ -138,11 +138,11 @@ class IdealGasParticle(FundamentalRelation):
 
 
 class TaitThermalParticle(FundamentalRelation):
-    """An isothermal liquid EOS plus a thermal part (spec Sec. 4.2):
+    """An isothermal liquid EOS plus a thermal part (docs/thermal.md):
 
         U(S, V) = Psi(V) + C T_ref exp(S / C),   C = c_v m
 
-    where Psi(V) is the EOS's free energy per particle (Psi' = -P, spec Sec. 4.1).  Hence
+    where Psi(V) is the EOS's free energy per particle (Psi' = -P, docs/model.md).  Hence
     T = T_ref exp(S / C) = (U - Psi(V)) / C, P = P_eos(m / V) (no thermal pressure) and a
     constant heat capacity C.  The simplest consistent heat equation for a Tait liquid.
 
@@ -198,7 +198,7 @@ class TaitThermalParticle(FundamentalRelation):
 
 
 class VanDerWaalsParticle(FundamentalRelation):
-    """van der Waals particle of N_m = m/m_mol molecules (spec Sec. 4.2), experimental:
+    """van der Waals particle of N_m = m/m_mol molecules (docs/thermal.md), experimental:
 
         S = N_m k_B [ln(V - N_m b) + c_v ln T],   U = c_v N_m k_B T - a N_m^2 / V,
         P = N_m k_B T / (V - N_m b) - a N_m^2 / V^2
@@ -215,7 +215,7 @@ class VanDerWaalsParticle(FundamentalRelation):
                  experimental: bool = False):
         if not experimental:
             raise ValueError("VanDerWaalsParticle is ill-posed inside the spinodal without gradient terms "
-                             "(spec Sec. 4.2); pass experimental=True to use it anyway")
+                             "(docs/thermal.md); pass experimental=True to use it anyway")
         if not (math.isfinite(float(a)) and float(a) >= 0):
             raise ValueError(f"VanDerWaalsParticle: a must be >= 0, got {a!r}")
         self.a = float(a)
