@@ -129,3 +129,30 @@ def test_no_assert_guards_correctness_in_the_package():
             tree = ast.parse(fh.read())
         offenders += [f"{name}:{n.lineno}" for n in ast.walk(tree) if isinstance(n, ast.Assert)]
     assert not offenders
+
+
+def test_the_worked_example_of_a_new_force_runs(tmp_path):
+    """docs/architecture.md's Tether: one file, registered once; Python, thermo, checkpoints."""
+    import re
+
+    import numpy as np
+
+    import sdpd
+    text = open(os.path.join(SRC, "..", "..", "docs", "architecture.md")).read()
+    code = re.search(r"```python\n# my_tether.py\n(.*?)```", text, re.S).group(1)
+    namespace = {}
+    exec(compile(code, "my_tether.py", "exec"), namespace)
+    Tether = namespace["Tether"]
+    st = sdpd.fluid_state("sc", (8, 8, 8), spacing=1.0, rho0=1.0, kT=0.05, seed=2)
+    model = sdpd.IsothermalSDPD(sdpd.WendlandC4Kernel(rc=2.5, dim=3), sdpd.TaitEOS(rho0=1.0, c0=10.0),
+                                eta=1.0, kT=0.05)
+    sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(0.005), seed=1, skin=0.05)
+    sim.add_force(Tether(5.0))
+    sim.run(20)
+    assert sim.thermo()["E_tether"] > 0
+    sdpd.io.save_checkpoint(sim, tmp_path / "ck.h5")
+    back = sdpd.io.load_checkpoint(tmp_path / "ck.h5")
+    assert type(back.forces[0]).__name__ == "Tether"
+    sim.run(10)
+    back.run(10)
+    assert np.array_equal(sim.state.x, back.state.x)
