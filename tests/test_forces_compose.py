@@ -248,6 +248,14 @@ def test_a_declared_field_is_carried_through_sorts_checkpoints_writers_and_guard
         frame = t[0]
     assert frame.log["particles/omega"].shape == (s.N, 3)
     assert np.array_equal(frame.log["particles/omega"][:, 2], frame.log["particles/id"] * 0.001)
+    h5 = sdpd.io.H5MDWriter(tmp_path / "t.h5", period=1)
+    sim.writers.append(h5)
+    sim.run(1)
+    h5.close()
+    import h5py
+    with h5py.File(tmp_path / "t.h5") as fh:
+        assert fh["particles/all/omega/value"].shape[1:] == (s.N, 3)
+        assert fh["particles/all/molecule/value"].dtype.kind == "i"
     sim.guards = sdpd.Guards()
     s.extra["omega"][5, 0] = np.nan
     with pytest.raises(sdpd.GuardError, match="omega"):
