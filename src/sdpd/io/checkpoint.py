@@ -90,9 +90,7 @@ def _model_classes():
 
 def _integrator_classes():
     from .. import integrators
-    table = {"velocity_verlet": integrators.VelocityVerlet}
-    if hasattr(integrators, "ThermalSplitting"):
-        table["thermal_splitting"] = integrators.ThermalSplitting
+    table = {"velocity_verlet": integrators.VelocityVerlet, "thermal_splitting": integrators.ThermalSplitting}
     table.update(_EXTRA_INTEGRATORS)
     return table
 
@@ -258,7 +256,7 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     nl = sim.engine.nlist
     from ..boundaries.lees_edwards import LeesEdwards, LeesEdwardsNeighborList
     from ..engine.neighbors import NeighborList
-    le = getattr(sim, "lees_edwards", None)
+    le = sim.lees_edwards
     sheared = le is not None and sim.engine.lees_edwards is not None
     if type(nl) is not (LeesEdwardsNeighborList if sheared else NeighborList):
         raise CheckpointError(f"save_checkpoint: a {type(nl).__name__} cannot be restored bit for bit")

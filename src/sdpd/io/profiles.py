@@ -123,8 +123,8 @@ class ProfileLogger:
         saved = (eng.virial, eng.virial_step, eng.slab_virial, eng.slab_virial_step)
         eng.request_slab_virial(*req)
         st = sim.state
-        f2 = None if getattr(sim, "f2", None) is None else np.empty_like(sim.f2)
-        sc = None if getattr(sim, "sc", None) is None else np.empty_like(sim.sc)
+        f2 = None if sim.f2 is None else np.empty_like(sim.f2)
+        sc = None if sim.sc is None else np.empty_like(sim.sc)
         eng.forces(st, st.v, sim.step, sim.integrator.dt, sim.seed, np.empty_like(sim.f), True, f2, sc)
         out = eng.slab_virial.reshape(self.bins, 27).copy()
         eng.virial, eng.virial_step, eng.slab_virial, eng.slab_virial_step = saved
