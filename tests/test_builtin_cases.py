@@ -6,7 +6,8 @@ core.
 The flow cases are deterministic (kT = 0), so their checks are the documented profile errors
 (docs/walls-and-flows.md, "Built-in flow cases") with a margin of about 2x; the liquids are
 checked like the default case (test_default_case.py); the temperature step against the decay of
-its Fourier modes.
+its Fourier modes; the DPD water against its temperature and Groot & Warren's pressure; the
+many-body DPD slab against its liquid plateau and its vapour.
 """
 import math
 
@@ -15,7 +16,8 @@ import pytest
 
 from sdpd.config.cases import CASES
 from sdpd.config import loads_case
-from _cases_cli import assert_momentum_conserved, assert_temperature, run_builtin, thermo_columns
+from _cases_cli import (T_QUANTILE, assert_momentum_conserved, assert_temperature, mean_and_error, run_builtin,
+                        thermo_columns)
 
 IN_OWN_FILES = ("liquid3d", "liquid3d_lammps")  # test_default_case.py, test_lammps_case.py
 
@@ -115,10 +117,116 @@ def check_taylor_couette(name, tmp_path):
     assert summary["wall_torques"]["outer"] / (4 * math.pi * eta * B) == pytest.approx(1.0, abs=0.05)
 
 
+#: Groot & Warren's lambda = 0.65 leaves a bias of k_B T_kin at dt = 0.04 of +0.10 +- 0.07% (4 runs;
+#: docs/dpd.md); test_dpd.py bounds it by 0.5% (test_temperature_within_half_percent_groot_warren_lambda)
+#: and test_equation_of_state_groot_warren allows 0.005 + 4 errors: the same 0.005 here
+GW_LAMBDA_BIAS = 0.005
+#: the measured DPD pressure at rho = 3, a = 25, k_B T = 1 (LAMMPS pair_style dpd, dt = 0.01,
+#: 23.690 +- 0.005; tests/test_dpd.py), against which Groot & Warren's fit is 8.6% high
+P_DPD_MEASURED = 23.69
+
+
+def check_dpd_water(name, tmp_path):
+    """Groot-Warren DPD water (rho = 3, a = 25, gamma = 4.5, k_B T = 1, r_c = 1, dt = 0.04,
+    lambda = 0.65; 10,125 particles, 1,500 steps), second half of the run (30 time units):
+
+    * k_B T_kin: |mean - kT| < GW_LAMBDA_BIAS + T_QUANTILE err.  err is the block error (5 blocks),
+      but at least the error of uncorrelated samples of the canonical variance of T_kin,
+      var = 2 kT^2/(3 (N - 1)) (N - 1 free momenta of a fixed total momentum): 0.0009 for 76 rows,
+      the block error 0.0018 (measured; the rows are 0.4 time units apart, T_kin relaxes in ~0.5).
+      The rows' variance itself within a factor 2 of the canonical one (its estimate from 76
+      correlated rows scatters by ~20%).
+    * P: Groot & Warren's fit p = rho kT + 0.101 a rho^2 = 25.725 (the model's P_eos_mean column)
+      within 10%: their alpha = 0.101 is the large-density fit; at rho = 3 the measured alpha is
+      0.092, the fit 8.6% high (measured here 23.745 +- 0.013); and the measured 23.69 within 1%
+      (dt = 0.04 moves it by +0.2% at lambda = 0.65).  The dissipative and random virials average
+      to ~0 (|P_D|, |P_R| < 0.1, as test_dpd.py).
+    * The outputs of a model without an SPH density: thermo's rho_mean is N m/V, rho_std, rho_min,
+      rho_max are nan; momentum at round-off; final_state.npz and the trajectory carry the type;
+      the written case.toml resolves to the same model."""
+    import gsd.hoomd
+    from sdpd.io import read_state
+    out, summary = _run(name, tmp_path)
+    case = _case(name)
+    kT, N = case["model"]["kT"], summary["N"]
+    rho, a = case["system"]["density"], case["model"]["a"]
+    assert N == round(rho * math.prod(case["system"]["box"]))
+    cols = thermo_columns(out)
+    half = len(cols["kT"]) // 2
+    kt = cols["kT"][half:]
+    mean, err = mean_and_error(kt)
+    var_canonical = 2.0 * kT ** 2 / (3 * (N - 1))
+    err = max(err, math.sqrt(var_canonical / len(kt)))
+    assert abs(mean - kT) < GW_LAMBDA_BIAS + T_QUANTILE * err, (mean, err)
+    assert 0.5 < np.var(kt, ddof=1) / var_canonical < 2.0, np.var(kt, ddof=1) / var_canonical
+    P, _ = mean_and_error(cols["P_total"][half:])
+    p_gw = rho * kT + 0.101 * a * rho ** 2
+    assert np.allclose(cols["P_eos_mean"], p_gw)
+    assert abs(P / p_gw - 1.0) < 0.10, (P, p_gw)
+    assert abs(P / P_DPD_MEASURED - 1.0) < 0.01, P
+    for part in ("P_dissipative", "P_random"):
+        assert abs(cols[part][half:].mean()) < 0.1, part
+    assert np.allclose(cols["rho_mean"], N * case["system"]["mass"] / math.prod(case["system"]["box"]))
+    for col in ("rho_std", "rho_min", "rho_max"):
+        assert np.isnan(cols[col]).all(), col
+    assert_momentum_conserved(cols, math.sqrt(N * kT), name)
+    st, _ = read_state(out / "final_state.npz")
+    assert st.N == N and tuple(st.type_names) == ("W",)
+    with gsd.hoomd.open(str(out / "trajectory.gsd"), "r") as traj:
+        assert traj[-1].particles.types == ["W"] and traj[-1].particles.N == N
+    assert loads_case((out / "case.toml").read_text())["model"] == case["model"]
+
+
+def slab_profile(out, first_step, bins):
+    """Number density along z averaged over the trajectory frames from ``first_step`` on, each
+    centred on the slab's centre of mass (a circular mean: the box is periodic); returns the bin
+    centres relative to the slab centre, the profile and the number of frames."""
+    import gsd.hoomd
+    with gsd.hoomd.open(str(out / "trajectory.gsd"), "r") as traj:
+        frames = [f for f in traj if f.configuration.step >= first_step]
+    Lx, Ly, Lz = (float(x) for x in frames[0].configuration.box[:3])
+    edges = np.linspace(0.0, Lz, bins + 1)
+    H = np.zeros(bins)
+    for f in frames:
+        z = f.particles.position[:, 2].astype(float) % Lz
+        zc = (np.angle(np.exp(2j * np.pi * z / Lz).mean()) / (2 * np.pi) * Lz) % Lz
+        H += np.histogram((z - zc + 0.5 * Lz) % Lz, edges)[0]
+    prof = H / len(frames) / (Lx * Ly * Lz / bins)
+    return 0.5 * (edges[1:] + edges[:-1]) - 0.5 * Lz, prof, len(frames)
+
+
+def check_mdpd_slab(name, tmp_path):
+    """Warren's many-body DPD liquid (A = -40, B = 25, r_d = 0.75, gamma = 4.5, k_B T = 1) as a slab
+    of initial thickness 10 in a periodic 8.25 x 8.25 x 24 box, 3,000 steps of dt = 0.01: the
+    density profile along z (0.5-wide bins, centred on the slab) over the 20 frames after the
+    first 1,000 steps, checked as test_mdpd.py checks its slab: the liquid plateau, the 10 bins
+    within 2.5 of the centre, each within 10% of their mean (one bin's statistical scatter is
+    ~1% here), the mean in [5.5, 7] (Warren: rho_l ~ 6; measured 6.06); the vapour, the bins
+    more than 8 from the centre (3 beyond the surfaces), below 0.05 rho_l (measured 0).  kT over
+    the second half within the T_QUANTILE block errors plus GW_LAMBDA_BIAS (measured
+    1.0035 +- 0.0022), momentum at round-off."""
+    out, summary = _run(name, tmp_path)
+    case = _case(name)
+    centre, prof, frames = slab_profile(out, 1000, 48)
+    assert frames >= 20
+    liquid = prof[np.abs(centre) < 2.5]
+    vapour = prof[np.abs(centre) > 8.0]
+    rho_l = liquid.mean()
+    assert 5.5 < rho_l < 7.0, rho_l
+    assert np.all(np.abs(liquid / rho_l - 1.0) < 0.10), liquid
+    assert vapour.mean() < 0.05 * rho_l, vapour
+    cols = thermo_columns(out)
+    kt = cols["kT"][len(cols["kT"]) // 2:]
+    mean, err = mean_and_error(kt)
+    assert abs(mean - case["model"]["kT"]) < GW_LAMBDA_BIAS + T_QUANTILE * err, (mean, err)
+    assert_momentum_conserved(cols, math.sqrt(summary["N"] * case["model"]["kT"]), name)
+
+
 CHECKS = {"liquid2d": check_liquid, "smoke": check_liquid, "thermal_step3d": check_thermal_step,
           "poiseuille2d": check_poiseuille, "couette2d": check_couette,
           "reverse_poiseuille2d": check_reverse_poiseuille, "shear2d": check_shear,
-          "taylor_couette2d": check_taylor_couette}
+          "taylor_couette2d": check_taylor_couette, "dpd_water": check_dpd_water,
+          "mdpd_slab": check_mdpd_slab}
 
 
 def test_every_built_in_case_has_a_check():

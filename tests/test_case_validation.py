@@ -12,6 +12,7 @@ from hypothesis import HealthCheck, given, settings, strategies as hst
 
 from sdpd.cli import main
 from sdpd.config import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, _toml_value, loads_case
+from sdpd.config.schema import DPD_MODELS, DPD_SYSTEM
 
 VALID = {
     "seed": 3, "threads": 1,
@@ -23,8 +24,12 @@ VALID = {
 }
 
 # the keys of an entry of an array of tables ([[walls.cylinder]]) are mutated on a valid case with
-# one such entry: a solid rod (sphere) of radius 2 in the 7^3 box (rc = 3; an obstacle needs L > 2 R)
-ARRAY_BASE = {"cylinder": {"radius": 2.0, "fluid": "outside"}, "sphere": {"radius": 2.0}}
+# one such entry: a solid rod (sphere) of radius 2 in the 7^3 box (rc = 3; an obstacle needs L > 2 R);
+# those of [[model.pair]] on a valid two-type DPD case with one pair entry
+ARRAY_BASE = {"cylinder": {"radius": 2.0, "fluid": "outside"}, "sphere": {"radius": 2.0},
+              "pair": {"types": ["A", "B"], "a": 30.0}}
+DPD_BASE = {"system": {"box": [5.0, 5.0, 5.0], "types": ["A", "B"]},
+            "model": {"type": "dpd", "a": 25.0, "gamma": 4.5}}
 ENTRY_TABLES = [f"{t}.{a}[0]" for t, arrays in ARRAY_TABLES.items() for a in arrays]
 
 ALL_KEYS = {**{("", k): key for k, key in TOP.items()},
@@ -34,7 +39,8 @@ ALL_KEYS = {**{("", k): key for k, key in TOP.items()},
                for k, key in keys.items()}}
 KNOWN_NAMES = set(TOP) | set(SCHEMA) | {k for keys in SCHEMA.values() for k in keys} \
     | {k for p in EOS_PARAMS.values() for k in p} \
-    | {n for arrays in ARRAY_TABLES.values() for a, keys in arrays.items() for n in [a, *keys]}
+    | {n for arrays in ARRAY_TABLES.values() for a, keys in arrays.items() for n in [a, *keys]} \
+    | set(DPD_SYSTEM) | {k for keys in DPD_MODELS.values() for k in keys}
 
 
 def toml_value(v):
@@ -71,7 +77,13 @@ def copy_valid():
 
 
 def with_wall_entry(data, array):
-    """``data`` with walls.type = "curved" and one valid [[walls.<array>]] entry; returns the entry."""
+    """``data`` with walls.type = "curved" and one valid [[walls.<array>]] entry; returns the entry.
+    ``array`` "pair": ``data`` made the valid two-type DPD case with one [[model.pair]] entry."""
+    if array == "pair":
+        data.pop("kernel", None)
+        data["system"] = dict(DPD_BASE["system"])
+        data["model"] = dict(DPD_BASE["model"], pair=[dict(ARRAY_BASE["pair"])])
+        return data["model"]["pair"][0]
     data["walls"] = {"type": "curved", array: [dict(ARRAY_BASE[array])]}
     return data["walls"][array][0]
 
@@ -100,6 +112,9 @@ other_types = {
     "floats": hst.one_of(hst.floats(allow_nan=False), hst.integers(), hst.text(max_size=5), hst.booleans(),
                          hst.just([]), hst.lists(hst.text(max_size=2), min_size=1, max_size=3),
                          hst.lists(hst.booleans(), min_size=1, max_size=3)),
+    "strs": hst.one_of(hst.floats(allow_nan=False), hst.integers(), hst.text(max_size=5), hst.booleans(),
+                       hst.just([]), hst.lists(hst.integers(), min_size=1, max_size=3),
+                       hst.lists(hst.sampled_from(["a b", "x-y", "", "é"]), min_size=1, max_size=2)),
 }
 
 
@@ -158,7 +173,7 @@ def bad_cases(draw):
                                        "wall_missing_radius", "wall_center", "wall_thin", "wall_type",
                                        "wall_sphere_2d", "wall_axis_2d", "wall_none"]))
         if which.startswith("wall_"):
-            array = draw(hst.sampled_from(sorted(ARRAY_BASE)))
+            array = draw(hst.sampled_from(["cylinder", "sphere"]))
             entry = with_wall_entry(data, array)
             p = f"walls.{array}[0]"
             if which == "wall_radius":  # the obstacle does not fit the 7^3 box (needs L > 2 R)

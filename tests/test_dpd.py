@@ -54,8 +54,8 @@ def test_parameters_mapping_is_validated_and_symmetric():
         p[("B", "B")] = dict(a=1.0)
     with pytest.raises(KeyError, match="unknown type"):
         p[("A", "C")] = dict(a=1.0, gamma=1.0)
-    with pytest.raises(ValueError, match="1 to 3 particle types"):
-        DPDParameters(("A", "B", "C", "D"))
+    with pytest.raises(ValueError, match="1 to 1024 particle types"):
+        DPDParameters([f"T{k}" for k in range(1025)])
     with pytest.raises(ValueError, match="kT"):
         DPD(a=25.0, gamma=4.5, kT=-1.0)
 

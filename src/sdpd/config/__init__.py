@@ -16,7 +16,8 @@ Layout (units are reduced: length, mass, time, energy = k_B T units of the user'
     [system]   dimension, lattice, n, spacing, rho0
     [eos]      type = "tait" | "linear" | "ideal_gas", and that law's parameters
     [kernel]   name, rc or rc_over_spacing
-    [model]    eta, zeta, kT, noise, distribution        (isothermal SDPD, docs/model.md)
+    [model]    type = "sdpd" | "dpd" | "mdpd" | "dpde"; sdpd: eta, zeta, kT, noise, distribution
+               (isothermal SDPD, docs/model.md); the DPD family: schema.DPD_MODELS, docs/dpd.md
     [integrator] dt, lam, steps, dt_policy              (docs/model.md)
     [neighbors] skin
     [output]   dir, thermo_period, trajectory_period, final_state
@@ -27,6 +28,10 @@ Layout (units are reduced: length, mass, time, energy = k_B T units of the user'
     [profile]  bins, period, start_fraction, blocks             (profile.csv along y; curved
                walls: radial_profile.csv about the first cylinder's axis)
 
+A DPD-family case (model.type dpd, mdpd, dpde) has its own [system] (box, density, start, mass,
+types, fractions, slab), [model] keys and [[model.pair]] entries (types, a or A, gamma), and no
+[eos], [kernel], [thermal], [walls], [flow], [profile] (docs/case-files.md).
+
 Where each piece lives (``sdpd/config/``)::
 
     schema.py    CaseError, Key and the tables TOP, SCHEMA, EOS_PARAMS, ARRAY_TABLES (add a key here)
@@ -34,6 +39,7 @@ Where each piece lives (``sdpd/config/``)::
     toml_io.py   loads_case, load_case, set_override, case_to_toml, schema_help
     build.py     build_simulation (the objects a validated case describes)
     curved.py    walls.type = "curved": cross-checks, build, radial profile
+    dpd_family.py  model.type = "dpd" | "mdpd" | "dpde": cross-checks, initial state, build
 """
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
 """Building the :class:`sdpd.Simulation` a validated case describes (state, EOS, kernel, model,
 integrator); curved-wall cases (``walls.type = "curved"``) are handed to :mod:`sdpd.config.curved`,
-other [walls] / [flow] cases to :mod:`sdpd.config.flows`.
+other [walls] / [flow] cases to :mod:`sdpd.config.flows`, the DPD family (``model.type = "dpd"``,
+``"mdpd"``, ``"dpde"``) to :mod:`sdpd.config.dpd_family`.
 """
 from __future__ import annotations
 
@@ -38,6 +39,16 @@ def build_simulation(case: dict):
     from ..simulation import Simulation
     from ..integrators.timestep import TimeStepError
 
+    if case["model"].get("type", "sdpd") != "sdpd":  # the DPD family: sdpd.config.dpd_family
+        from .dpd_family import build_dpd_family_simulation
+        try:
+            return build_dpd_family_simulation(case)
+        except TimeStepError as exc:
+            msg = str(exc).split("; reduce dt")[0]
+            raise CaseError(f"integrator.dt: {msg}; reduce integrator.dt, or set integrator.dt_policy = "
+                            f"\"warn\" to run anyway") from None
+        except ValueError as exc:
+            raise CaseError(f"model: {exc}") from None
     s, e, k, m, i = (case[t] for t in ("system", "eos", "kernel", "model", "integrator"))
     D, spacing = s["dimension"], s["spacing"]
     rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * spacing

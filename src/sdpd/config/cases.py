@@ -9,19 +9,21 @@ incompressible liquid); kinematic viscosity nu = eta/rho0 = 1; dt is 0.4 of the 
 of LAMMPS's ``pair_style sdpd/taitwater/isothermal`` (Lucy kernel, rc = 3 Delta): with that
 kernel the liquid pairs (docs/io.md, "Pairing"), which the run reports as a warning.
 ``thermal_step3d`` is non-isothermal SDPD (docs/thermal.md); the flow and curved-wall cases are
-described in docs/walls-and-flows.md.
+described in docs/walls-and-flows.md.  ``dpd_water`` is Groot & Warren's DPD water (rho = 3, a = 25,
+gamma = 4.5, dt = 0.04, lambda = 0.65) and ``mdpd_slab`` Warren's many-body DPD liquid (A = -40,
+B = 25, r_d = 0.75) as a slab between two free surfaces (docs/dpd.md).
 """
 from __future__ import annotations
 
 from importlib import resources
 
-__all__ = ["CASES", "DEFAULT_CASE", "FLOW_CASES", "CURVED_WALL_CASES", "case_text", "case_summary"]
+__all__ = ["CASES", "DEFAULT_CASE", "FLOW_CASES", "CURVED_WALL_CASES", "DPD_CASES", "case_text", "case_summary"]
 
 DEFAULT_CASE = "liquid3d"
 
 #: the built-in cases in the order ``sdpd cases`` lists them (each is ``builtin/NAME.toml``)
 CASE_NAMES = ("liquid3d", "liquid3d_lammps", "liquid2d", "smoke", "thermal_step3d", "poiseuille2d",
-              "couette2d", "reverse_poiseuille2d", "shear2d", "taylor_couette2d")
+              "couette2d", "reverse_poiseuille2d", "shear2d", "taylor_couette2d", "dpd_water", "mdpd_slab")
 
 
 def _read(name: str) -> str:
@@ -34,6 +36,8 @@ CASES = {name: _read(name) for name in CASE_NAMES}
 FLOW_CASES = ("poiseuille2d", "couette2d", "reverse_poiseuille2d", "shear2d")
 #: the curved-wall cases
 CURVED_WALL_CASES = ("taylor_couette2d",)
+#: the DPD-family cases (model.type = "dpd", "mdpd"; docs/dpd.md)
+DPD_CASES = ("dpd_water", "mdpd_slab")
 
 
 def case_text(name: str) -> str:

@@ -2,14 +2,17 @@
 
 Adding a key to a table is one edit here: a ``Key(...)`` entry in :data:`TOP`, :data:`SCHEMA`,
 :data:`EOS_PARAMS` or :data:`ARRAY_TABLES` (the keys of each entry of an array of tables such
-as ``[[walls.cylinder]]``).  Validation (``validate.py``), the TOML output and ``sdpd run --help``
+as ``[[walls.cylinder]]``); for the DPD family (``model.type`` dpd, mdpd, dpde) in
+:data:`DPD_SYSTEM` ([system]), :data:`DPD_MODELS` ([model], per type) or :data:`PAIR_KEYS` (the
+entries of ``[[model.pair]]``).  Validation (``validate.py``), the TOML output and ``sdpd run --help``
 (``toml_io.py``) read these tables; a key that needs checks against other keys gets them in
 ``validate.py``, and a key that builds something is read in ``build.py`` (or ``sdpd.config.flows``
 for [walls], [flow], [profile]).
 """
 from __future__ import annotations
 
-__all__ = ["CaseError", "Key", "TOP", "SCHEMA", "EOS_PARAMS", "ARRAY_TABLES"]
+__all__ = ["CaseError", "Key", "TOP", "SCHEMA", "EOS_PARAMS", "ARRAY_TABLES", "MODEL_TYPES", "DPD_MODELS",
+           "DPD_SYSTEM", "PAIR_KEYS", "SDPD_ONLY_TABLES"]
 
 
 class CaseError(ValueError):
@@ -17,8 +20,8 @@ class CaseError(ValueError):
 
 
 class Key:
-    """One case-file key: kind in {"int", "float", "str", "bool", "ints", "floats"}, default, unit,
-    doc ("floats": an array of numbers, e.g. a position)."""
+    """One case-file key: kind in {"int", "float", "str", "bool", "ints", "floats", "strs"}, default,
+    unit, doc ("floats": an array of numbers, e.g. a position; "strs": an array of names)."""
 
     def __init__(self, kind, default, doc, unit="", choices=None, minimum=None, exclusive=False,
                  maximum=None):
@@ -29,7 +32,8 @@ class Key:
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         s = {"int": "an integer", "float": "a number", "str": "a string", "bool": "true or false",
-             "ints": "an integer or a list of integers", "floats": "an array of numbers"}[self.kind]
+             "ints": "an integer or a list of integers", "floats": "an array of numbers",
+             "strs": "an array of names (letters, digits, _)"}[self.kind]
         lo, hi = self.minimum, self.maximum
         if lo is not None and hi is not None:
             s += f" in {'(' if self.exclusive else '['}{lo}, {hi}]"
@@ -73,6 +77,10 @@ SCHEMA = {
                                minimum=0, exclusive=True),
     },
     "model": {
+        "type": Key("str", "sdpd", "the pair model: sdpd = isothermal SDPD (non-isothermal with "
+                    "[thermal] enabled), dpd = Groot-Warren DPD, mdpd = Warren's many-body DPD, dpde = "
+                    "energy-conserving DPD (docs/dpd.md); each type takes its own keys (below)",
+                    choices=("sdpd", "dpd", "mdpd", "dpde")),
         "eta": Key("float", 1.0, "shear viscosity", _VISC, minimum=0),
         "zeta": Key("float", 0.0, "bulk viscosity", _VISC, minimum=0),
         "kT": Key("float", 0.01, "thermal energy k_B T (0 = no noise, deterministic SPH); "
@@ -204,6 +212,93 @@ SCHEMA = {
     },
 }
 
+#: the pair models of [model] type
+MODEL_TYPES = ("sdpd", "dpd", "mdpd", "dpde")
+#: the tables of SDPD models only; a DPD-family case (model.type dpd, mdpd, dpde) has none of them
+SDPD_ONLY_TABLES = ("eos", "kernel", "thermal", "walls", "flow", "profile")
+
+_DPD_KT = Key("float", 1.0, "k_B T of the thermostat (0 = no random force); also the initial "
+              "Maxwell-Boltzmann temperature", "energy", minimum=0)
+_DPD_RC = Key("float", 1.0, "cut-off radius r_c of the pair forces (w = 1 - r/r_c)", "length",
+              minimum=0, exclusive=True)
+_DPD_GAMMA = Key("float", None, "friction gamma_ij of every type pair not set in [[model.pair]] "
+                 "(required unless every pair is)", "mass/time", minimum=0)
+_DIST = SCHEMA["model"]["distribution"]
+
+#: [system] of the DPD-family models: a box at a number density instead of a lattice
+DPD_SYSTEM = {
+    "box": Key("floats", None, "box edge lengths, 2 or 3 numbers (the dimension); required", "length"),
+    "density": Key("float", 3.0, "number density n of the fluid: N = round(n V) particles, V the "
+                   "filled volume (the box, or the slab)", "1/length^D", minimum=0, exclusive=True),
+    "start": Key("str", "random", "initial positions: random = uniform (the usual DPD start; soft forces "
+                 "allow overlaps), lattice = a simple-cubic (2D: square) grid of about n^(-1/D) spacing",
+                 choices=("random", "lattice")),
+    "mass": Key("float", 1.0, "particle mass m", "mass", minimum=0, exclusive=True),
+    "types": Key("strs", ["A"], "particle type names (letters, digits, _), in the order of the type "
+                 "indices"),
+    "fractions": Key("floats", None, "number fractions of the types, one per name (normalised; counts by "
+                     "largest remainder, types assigned to particles at random from the seed); default "
+                     "equal"),
+    "slab": Key("floats", None, "[lo, hi]: the particles fill only lo <= x_D < hi along the last axis (a "
+                "liquid slab with two free surfaces); default the whole box", "length"),
+}
+
+#: [model] keys of each DPD-family model (model.type); SCHEMA["model"] holds those of "sdpd"
+DPD_MODELS = {
+    "dpd": {
+        "type": SCHEMA["model"]["type"],
+        "kT": _DPD_KT,
+        "rc": _DPD_RC,
+        "a": Key("float", None, "conservative amplitude a_ij of every type pair not set in "
+                 "[[model.pair]] (required unless every pair is)", "energy/length"),
+        "gamma": _DPD_GAMMA,
+        "distribution": _DIST,
+    },
+    "mdpd": {
+        "type": SCHEMA["model"]["type"],
+        "kT": _DPD_KT,
+        "rc": _DPD_RC,
+        "A": Key("float", None, "attraction A_ij (< 0 attracts) of every type pair not set in "
+                 "[[model.pair]] (required unless every pair is)", "energy/length"),
+        "B": Key("float", 25.0, "density-dependent repulsion B, the same for every pair (else the force "
+                 "is not conservative)", "energy length^(D-1)", minimum=0, exclusive=True),
+        "r_d": Key("float", 0.75, "range r_d of the repulsion and of the density weight; r_d < rc",
+                   "length", minimum=0, exclusive=True),
+        "gamma": _DPD_GAMMA,
+        "distribution": _DIST,
+    },
+    "dpde": {
+        "type": SCHEMA["model"]["type"],
+        "kT": Key("float", 1.0, "k_B T of the initial Maxwell-Boltzmann velocities and (over kB) the "
+                  "initial particle temperature T0", "energy", minimum=0, exclusive=True),
+        "rc": _DPD_RC,
+        "a": Key("float", None, "conservative amplitude a (required)", "energy/length"),
+        "gamma": Key("float", None, "friction gamma (required)", "mass/time", minimum=0),
+        "kappa": Key("float", 1.0, "mesoscopic thermal conductivity kappa", "energy temperature/time",
+                     minimum=0),
+        "heat_capacity": Key("float", 100.0, "heat capacity C of a particle (u = C T)",
+                             "energy/temperature", minimum=0, exclusive=True),
+        "kB": Key("float", 1.0, "Boltzmann constant", "energy/temperature", minimum=0, exclusive=True),
+        "fluctuations": Key("bool", True, "false: no random force and no random heat flux"),
+        "distribution": _DIST,
+    },
+}
+
+#: the keys of an entry of [[model.pair]] for each model with per-type-pair parameters
+PAIR_KEYS = {
+    "dpd": {
+        "types": Key("strs", None, "the two type names of the pair, e.g. [\"W\", \"O\"] (symmetric; "
+                     "required)"),
+        "a": Key("float", None, "a_ij of the pair; default model.a", "energy/length"),
+        "gamma": Key("float", None, "gamma_ij of the pair; default model.gamma", "mass/time", minimum=0),
+    },
+    "mdpd": {
+        "types": Key("strs", None, "the two type names of the pair (symmetric; required)"),
+        "A": Key("float", None, "A_ij of the pair; default model.A", "energy/length"),
+        "gamma": Key("float", None, "gamma_ij of the pair; default model.gamma", "mass/time", minimum=0),
+    },
+}
+
 _ROUND_WALL = {
     "center": Key("floats", None, "centre (sphere) or a point of the axis (cylinder), D numbers; "
                   "default the box centre", "length"),
@@ -217,8 +312,10 @@ _ROUND_WALL = {
                 "<shape>_channel / _obstacle / _cavity (numbered when repeated)"),
 }
 
-# array tables: each entry of [[table.name]] is checked against its own keys
+# array tables: each entry of [[table.name]] is checked against its own keys ([[model.pair]]:
+# against PAIR_KEYS of the case's model.type; here the union, for the help and the TOML output)
 ARRAY_TABLES = {
+    "model": {"pair": {**PAIR_KEYS["dpd"], "A": PAIR_KEYS["mdpd"]["A"]}},
     "walls": {
         "cylinder": {
             **_ROUND_WALL,

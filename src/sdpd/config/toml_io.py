@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 import tomllib
 
-from .schema import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
+from .schema import ARRAY_TABLES, DPD_MODELS, DPD_SYSTEM, EOS_PARAMS, PAIR_KEYS, SCHEMA, TOP, CaseError, Key
 from .validate import validate_case
 
 __all__ = ["loads_case", "load_case", "to_plain", "set_override", "case_to_toml", "schema_help"]
@@ -137,6 +137,8 @@ def case_to_toml(case: dict, header: str = "") -> str:
         if name in plain:
             lines.append(f"{name} = {_toml_value(plain[name])}")
     for table in SCHEMA:
+        if table not in plain:  # e.g. the SDPD tables of a DPD-family case
+            continue
         lines.append("")
         lines.append(f"[{table}]")
         arrays = ARRAY_TABLES.get(table, {})
@@ -158,7 +160,10 @@ def schema_help() -> str:
     rows = []
 
     def add(path, key: Key):
-        default = "auto" if key.default is None else _toml_value(key.default)
+        if key.default is None:
+            default = "none" if "required" in key.doc else "auto"
+        else:
+            default = _toml_value(key.default)
         unit = f" [{key.unit}]" if key.unit else ""
         rows.append(f"  {path:<28} {key.doc}{unit}\n  {'':<28} {key.describe_type()}; default {default}")
 
@@ -168,10 +173,22 @@ def schema_help() -> str:
         for name, key in keys.items():
             add(f"{table}.{name}", key)
         for array, entry_keys in ARRAY_TABLES.get(table, {}).items():
+            if table == "model":  # [[model.pair]]: listed per model type below
+                continue
             for name, key in entry_keys.items():
                 add(f"{table}.{array}[k].{name}", key)
         if table == "eos":
             for etype, params in EOS_PARAMS.items():
                 for name, key in params.items():
                     add(f"eos.{name} ({etype})", key)
+    rows.append("  DPD family (model.type = \"dpd\", \"mdpd\", \"dpde\"): [system] and [model] take these "
+                "keys instead,\n  and there is no [eos], [kernel], [thermal], [walls], [flow], [profile]:")
+    for name, key in DPD_SYSTEM.items():
+        add(f"system.{name} (dpd family)", key)
+    for mtype, keys in DPD_MODELS.items():
+        for name, key in keys.items():
+            if name != "type":
+                add(f"model.{name} ({mtype})", key)
+        for name, key in PAIR_KEYS.get(mtype, {}).items():
+            add(f"model.pair[k].{name} ({mtype})", key)
     return "\n".join(rows)

@@ -7,10 +7,15 @@ from __future__ import annotations
 import copy
 import difflib
 import math
+import re
 
-from .schema import _LATTICE_DIM, ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
+from .schema import (_LATTICE_DIM, ARRAY_TABLES, DPD_MODELS, DPD_SYSTEM, EOS_PARAMS, MODEL_TYPES, PAIR_KEYS,
+                     SCHEMA, SDPD_ONLY_TABLES, TOP, CaseError, Key)
 
 __all__ = ["validate_case", "wall_layers", "lattice_box", "MAX_PARTICLES"]
+
+
+_NAME = re.compile(r"[A-Za-z0-9_]+")
 
 
 def _type_name(value):
@@ -35,6 +40,13 @@ def _check_value(path, key: Key, value):
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise CaseError(f"{path}: {value!r} is not allowed{hint}; expected {want}")
         return value
+    if kind == "strs":
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+            raise bad
+        for v in value:
+            if not _NAME.fullmatch(v):
+                raise CaseError(f"{path}: {v!r} is not a valid name; expected {want}")
+        return list(value)
     if kind == "floats":
         if not isinstance(value, list) or not value or not all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
@@ -82,18 +94,25 @@ def _unknown(path, name, allowed):
     return CaseError(f"{full}: unknown key{hint}; allowed in {where}: {', '.join(allowed)}")
 
 
-def _table(path, given, keys, errors, arrays=None):
+def _table(path, given, keys, errors, arrays=None, elsewhere=None):
     """Validate one table; returns the resolved table (defaults filled, None kept for 'auto').
     ``arrays``: the table's arrays of tables ({name: keys of an entry}, e.g. [[walls.cylinder]]),
-    resolved as lists of entries (empty when not given)."""
+    resolved as lists of entries (empty when not given).  ``elsewhere``: {name: sentence} of the
+    keys this table takes for another model type (the sentence says which)."""
     out = {}
     arrays = arrays or {}
+    elsewhere = elsewhere or {}
     for name, value in given.items():
         if name in arrays:
             out[name] = _array_table(f"{path}.{name}", value, arrays[name], errors)
             continue
         if name not in keys:
-            errors.append(_unknown(path, name, list(keys) + [f"[[{path}.{a}]]" for a in arrays]))
+            allowed = list(keys) + [f"[[{path}.{a}]]" for a in arrays]
+            if name in elsewhere:
+                errors.append(CaseError(f"{path}.{name}: {elsewhere[name]}; [{path}] here takes: "
+                                        f"{', '.join(allowed)}"))
+            else:
+                errors.append(_unknown(path, name, allowed))
             continue
         try:
             out[name] = _check_value(f"{path}.{name}", keys[name], value)
@@ -141,9 +160,30 @@ def validate_case(data: dict, source: str = "case") -> dict:
             errors.append(_unknown("", name, list(TOP) + [f"[{t}]" for t in SCHEMA]))
     for name, key in TOP.items():
         case.setdefault(name, key.default)
+    mtype = _model_type(data)
     for table, keys in SCHEMA.items():
         given = data.get(table, {})
         given = given if isinstance(given, dict) else {}
+        arrays, elsewhere = ARRAY_TABLES.get(table), None
+        if mtype in DPD_MODELS:  # the DPD family: its own [system] and [model], no SDPD tables
+            if table in SDPD_ONLY_TABLES:
+                if given:
+                    errors.append(CaseError(_sdpd_table_message(table, mtype)))
+                continue
+            if table == "system":
+                keys, elsewhere = DPD_SYSTEM, _elsewhere_system("dpd")
+            elif table == "model":
+                keys, elsewhere = DPD_MODELS[mtype], _elsewhere_model(mtype)
+                arrays = {"pair": PAIR_KEYS[mtype]} if mtype in PAIR_KEYS else None
+        elif mtype is None:  # model.type itself is reported; accept every model's keys meanwhile
+            if table == "system":
+                keys = {**keys, **DPD_SYSTEM}
+            elif table == "model":
+                keys = {**keys, **{n: k for m in DPD_MODELS.values() for n, k in m.items()}}
+        elif table == "system":
+            elsewhere = _elsewhere_system("sdpd")
+        elif table == "model":
+            arrays, elsewhere = None, _elsewhere_model("sdpd")
         if table == "eos":
             etype = given.get("type", "tait")
             if isinstance(etype, str) and etype in EOS_PARAMS:
@@ -151,16 +191,74 @@ def validate_case(data: dict, source: str = "case") -> dict:
             else:  # the type itself is reported; accept any law's parameters meanwhile
                 params = {n: kk for p in EOS_PARAMS.values() for n, kk in p.items()}
             keys = {**keys, **params}
-        case[table] = _table(table, given, keys, errors, ARRAY_TABLES.get(table))
+        case[table] = _table(table, given, keys, errors, arrays, elsewhere)
         if table == "kernel" and "rc" in given:
             if "rc_over_spacing" in given:
                 errors.append(CaseError("kernel.rc: give kernel.rc or kernel.rc_over_spacing, not both"))
             case["kernel"]["rc_over_spacing"] = None
-    if not errors:
+    if not errors and mtype in DPD_MODELS:
+        from .dpd_family import check_dpd_family
+        check_dpd_family(case, data, errors)
+        _common_checks(case, errors)
+    elif not errors and mtype is not None:
         _cross_checks(case, errors)
     if errors:
         raise CaseError("\n".join(f"{source}: {e}" for e in errors))
     return case
+
+
+def _model_type(data):
+    """model.type of the raw case: "sdpd" when not given, None when not one of MODEL_TYPES."""
+    m = data.get("model", {})
+    t = m.get("type", "sdpd") if isinstance(m, dict) else "sdpd"
+    return t if isinstance(t, str) and t in MODEL_TYPES else None
+
+
+def _elsewhere_model(mtype):
+    """{key: sentence} of the [model] keys of the other model types."""
+    owners = {}
+    tables = {"sdpd": SCHEMA["model"], **DPD_MODELS}
+    for t, keys in tables.items():
+        for name in list(keys) + (["pair"] if t in PAIR_KEYS else []):
+            if t != mtype and name not in tables[mtype]:
+                owners.setdefault(name, []).append(t)
+    return {name: ("a key of model.type = " + " / ".join(f'"{t}"' for t in ts) + f', not of "{mtype}"')
+            for name, ts in owners.items()}
+
+
+def _elsewhere_system(family):
+    if family == "sdpd":
+        return {n: 'a key of the DPD-family models (model.type = "dpd" / "mdpd" / "dpde"), whose '
+                   'fluid is a box at a number density' for n in DPD_SYSTEM if n not in SCHEMA["system"]}
+    return {n: 'a key of SDPD (model.type = "sdpd"), whose fluid starts on a lattice; the DPD family '
+               'gives system.box and system.density' for n in SCHEMA["system"] if n not in DPD_SYSTEM}
+
+
+_SDPD_TABLE_REASON = {
+    "eos": "the DPD family has no equation of state (its pressure comes from the pair forces)",
+    "kernel": "the DPD weight is w = 1 - r/rc, its range model.rc",
+    "thermal": "non-isothermal SDPD; DPDE's thermal keys are in [model] (kappa, heat_capacity, kB)",
+    "walls": "walls are implemented for isothermal SDPD only",
+    "flow": "body forces and Lees-Edwards shear are read for SDPD cases only",
+    "profile": "the velocity profile belongs to the [walls] / [flow] cases",
+}
+
+
+def _sdpd_table_message(table, mtype):
+    return (f"{table}: the [{table}] table is for model.type = \"sdpd\", not for \"{mtype}\": "
+            f"{_SDPD_TABLE_REASON[table]}; remove it")
+
+
+def _common_checks(case, errors):
+    """The checks of [guards] and [output], for every model."""
+    if 0 < case["guards"]["max_energy_growth"] <= 1:
+        errors.append(CaseError(f"guards.max_energy_growth: expected a factor > 1 (or 0 = off), got "
+                                f"{case['guards']['max_energy_growth']!r}"))
+    dr = case["guards"]["density_range"]
+    if len(dr) != 2 or not 0 <= dr[0] < dr[1]:
+        errors.append(CaseError(f"guards.density_range: expected [lo, hi] with 0 <= lo < hi, got {dr!r}"))
+    if not str(case["output"]["dir"]).strip():
+        errors.append(CaseError("output.dir: the output folder must not be empty"))
 
 
 def _cross_checks(case, errors):
@@ -187,12 +285,7 @@ def _cross_checks(case, errors):
         errors.append(CaseError("thermal.T0: give the initial temperature (model.kT = 0 cannot set it)"))
     _physical_checks(case, errors, lat_dim)
     _flow_checks(case, errors)
-    if 0 < case["guards"]["max_energy_growth"] <= 1:
-        errors.append(CaseError(f"guards.max_energy_growth: expected a factor > 1 (or 0 = off), got "
-                                f"{case['guards']['max_energy_growth']!r}"))
-    dr = case["guards"]["density_range"]
-    if len(dr) != 2 or not 0 <= dr[0] < dr[1]:
-        errors.append(CaseError(f"guards.density_range: expected [lo, hi] with 0 <= lo < hi, got {dr!r}"))
+    _common_checks(case, errors)
     if m["zeta"] > (D + 2) * m["eta"] / D:
         errors.append(CaseError(f"model.zeta: {m['zeta']:g} exceeds (D+2) eta / D = "
                                 f"{(D + 2) * m['eta'] / D:g}; the friction coefficient a = (D+2) eta/D "
@@ -314,6 +407,3 @@ def _physical_checks(case, errors, lat_dim):
                                     f"needs it); use at least {need} cells along {'xyz'[a]}, or a "
                                     f"smaller kernel.rc"))
             break
-    out = case["output"]
-    if not str(out["dir"]).strip():
-        errors.append(CaseError("output.dir: the output folder must not be empty"))

@@ -20,13 +20,31 @@ Per-type-pair parameters, HOOMD style::
     params[("B", "B")] = dict(a=25.0, gamma=4.5)
     model = DPD(params, kT=1.0, rc=1.0)
 
-or, for one type, ``DPD(a=25, gamma=4.5, kT=1, rc=1)``.  Up to three types (the six unordered
-pairs fit the engine's 16-float parameter tuple); every pair must be set.
+or, for one type, ``DPD(a=25, gamma=4.5, kT=1, rc=1)``.  Any number of types up to
+:data:`MAX_TYPES`; every unordered pair must be set.
 
-How it plugs into the engine (contract in :mod:`sdpd.engine.templates`): the model's
-``kernel`` is a :class:`PairWeight` whose F(r) is w^R(r) = 1 - r/r_c itself (``f_norm`` = 1), so
-the pair function receives the weight as ``fk`` and the force pass cuts at r_c.  ``aux[:, 0]``
-holds the particle's type index (read only when there are several types).
+How it plugs into the engine (contract in :mod:`sdpd.models.base`): the model's ``kernel`` is a
+:class:`PairWeight` whose F(r) is w^R(r) = 1 - r/r_c itself (``f_norm`` = 1), so the pair
+function receives the weight as ``fk`` and the force pass cuts at r_c.  ``aux[:, 0]`` holds the
+particle's type index (read only when there are several types).
+
+Two renderings of the force pass, chosen by the number of types:
+
+* up to three types (``TUPLE_TYPES``): ``uses_pair_table = False``, pair function
+  :func:`dpd_pair`; the parameters of the (at most six) unordered type pairs live in the
+  16-float parameter tuple, which the pass holds in registers: slot 2 k for pair k = lo (5 - lo)/2
+  + hi of types lo <= hi: a_k at 2 k, gamma_k at 2 k + 1; one type: a, gamma, sigma = sqrt(2 gamma
+  k_B T/dt) in slots 0, 1, 2.  This is the path (and the compiled code) of earlier versions
+  unchanged, so their one- and three-type runs are reproduced bit for bit.
+* more types: ``uses_pair_table = True``, pair function :func:`dpd_pair_table`, reading row
+  ``t_i * n_types + t_j`` (symmetric) of :meth:`DPD.pair_table`, an (n_types^2, 3) array of
+  (a_ij, gamma_ij, sigma_ij), sigma_ij = sqrt(gamma_ij * (2 k_B T/dt)) at the step's dt.
+  ``DPD(..., table=True)`` takes this path for any number of types (its forces equal the tuple
+  path's to rounding: the compiler contracts the multiply-adds of the two differently).
+
+Parameter tuple (``parameters(dt)``): slot 12 = 2 k_B T/dt, 13 = 1/r_c, (14: B of many-body
+DPD), 15 = code = m + 8 * distribution (0 uniform, 1 Gaussian) with m = n_types on the tuple
+path and m = 0 on the table path, where slot 0 holds n_types.
 """
 from __future__ import annotations
 
@@ -39,13 +57,18 @@ from ..physics.kernels import Kernel
 from ..physics.noise import NOISE_DISTRIBUTIONS, normal3
 from .base import PairModel
 
-__all__ = ["thermal_skin", "DPD", "DPDParameters", "PairWeight", "dpd_pair", "dpd_weight", "marsh_viscosity",
-           "marsh_self_diffusion", "MAX_TYPES"]
+__all__ = ["thermal_skin", "DPD", "DPDParameters", "PairWeight", "dpd_pair", "dpd_pair_table", "dpd_weight",
+           "marsh_viscosity", "marsh_self_diffusion", "MAX_TYPES", "TUPLE_TYPES"]
 
-MAX_TYPES = 3
-# parameter vector layout: pair table (a_k, gamma_k) for the 6 unordered type pairs k, then
-_KT2DT, _INV_RC, _CODE = 12, 13, 15   # 2 k_B T/dt, 1/r_c, n_types + 8 * distribution
+#: the most particle types a DPD-family model takes (its pair table has MAX_TYPES^2 rows)
+MAX_TYPES = 1024
+#: up to this many types the pair parameters travel in the parameter tuple (module docstring)
+TUPLE_TYPES = 3
+# parameter tuple layout (module docstring)
+_KT2DT, _INV_RC, _CODE = 12, 13, 15   # 2 k_B T/dt, 1/r_c, n_types (0: table) + 8 * distribution
 _SIGMA1 = 2                           # single type: sqrt(2 gamma k_B T/dt) (pair slot 1 unused)
+_NT = 0                               # table path: n_types
+_TA, _TG, _TS = 0, 1, 2               # pair-table columns: a_ij, gamma_ij, sigma_ij
 
 
 def pair_index(ti: int, tj: int) -> int:
@@ -145,8 +168,8 @@ class PairWeight(Kernel):
 # ----------------------------------------------------------------------------- pair force
 @nb.njit(cache=True, inline="always", fastmath=True)
 def dpd_thermostat(p, ka, w, dx, dy, dz, r, vx, vy, vz, key):
-    """Dissipative and random pair forces of DPD with weight w = w^R, pair-table slot ``ka``:
-    -gamma w^2 (e.v) e and sqrt(2 gamma k_B T/dt) w xi e.  Returns (e, fd (3), fr (3))."""
+    """Dissipative and random pair forces of DPD with weight w = w^R, parameter-tuple slot ``ka``
+    of the pair: -gamma w^2 (e.v) e and sqrt(2 gamma k_B T/dt) w xi e.  Returns (e, fd (3), fr (3))."""
     ir = 1.0 / r
     ex = dx * ir
     ey = dy * ir
@@ -174,7 +197,8 @@ def dpd_thermostat(p, ka, w, dx, dy, dz, r, vx, vy, vz, key):
 
 @nb.njit(cache=True, inline="always", fastmath=True)
 def dpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
-    """Groot-Warren DPD pair force on i from j (contract: sdpd.engine.templates); fk = w^R(r)."""
+    """Groot-Warren DPD pair force on i from j, up to three types, the pair parameters in the
+    parameter tuple (contract: sdpd.models.base); fk = w^R(r)."""
     ka = 0
     code = p[_CODE]
     ntypes = code - 8.0 if code >= 8.0 else code
@@ -189,6 +213,32 @@ def dpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return c * ex, c * ey, c * ez, fdx, fdy, fdz, frx, fry, frz
 
 
+@nb.njit(cache=True, inline="always", fastmath=True)
+def dpd_thermostat_table(gamma, sig, dist, w, dx, dy, dz, r, vx, vy, vz, key):
+    """:func:`dpd_thermostat` with the pair's ``gamma`` and ``sig`` = sqrt(2 gamma k_B T/dt) given."""
+    ir = 1.0 / r
+    ex = dx * ir
+    ey = dy * ir
+    ez = dz * ir
+    ev = ex * vx + ey * vy + ez * vz
+    xi, _x1, _x2 = normal3(key, dist)
+    d_ = -gamma * w * w * ev
+    r_ = sig * w * xi
+    return ex, ey, ez, d_ * ex, d_ * ey, d_ * ez, r_ * ex, r_ * ey, r_ * ez
+
+
+@nb.njit(cache=True, inline="always", fastmath=True)
+def dpd_pair_table(p, aux, tab, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
+    """Groot-Warren DPD pair force on i from j, any number of types: a_ij, gamma_ij, sigma_ij from
+    row t_i * n_types + t_j of the pair table ``tab`` (types in aux[:, 0]); fk = w^R(r)."""
+    k = int(aux[i, 0]) * int(p[_NT]) + int(aux[j, 0])
+    dist = 0 if p[_CODE] < 8.0 else 1
+    ex, ey, ez, fdx, fdy, fdz, frx, fry, frz = dpd_thermostat_table(tab[k, _TG], tab[k, _TS], dist, fk,
+                                                                    dx, dy, dz, r, vx, vy, vz, key)
+    c = tab[k, _TA] * fk
+    return c * ex, c * ey, c * ez, fdx, fdy, fdz, frx, fry, frz
+
+
 # ----------------------------------------------------------------------------- parameters
 class DPDParameters:
     """Per-type-pair parameters: ``params[("A", "B")] = dict(key=value, ...)``, symmetric.
@@ -196,8 +246,8 @@ class DPDParameters:
     Parameters
     ----------
     type_names : sequence of str
-        The particle types, in the order of ``State.type`` indices (``State.type_names``); at
-        most three.
+        The particle types, in the order of ``State.type`` indices (``State.type_names``); 1 to
+        :data:`MAX_TYPES`.
     keys : tuple of str
         The parameter names every pair must give (DPD: ``("a", "gamma")``).
     nonnegative : tuple of str
@@ -207,20 +257,22 @@ class DPDParameters:
     def __init__(self, type_names=("A",), keys=("a", "gamma"), nonnegative=("gamma",)):
         names = tuple(str(t) for t in type_names)
         if not 1 <= len(names) <= MAX_TYPES:
-            raise ValueError(f"DPDParameters: 1 to {MAX_TYPES} particle types are supported "
-                             f"(the 16-float parameter tuple of the engine), got {len(names)}: {names}")
+            raise ValueError(f"DPDParameters: 1 to {MAX_TYPES} particle types are supported, got "
+                             f"{len(names)}" + (f": {names}" if len(names) <= 8 else ""))
         if len(set(names)) != len(names):
             raise ValueError(f"DPDParameters: type names must be distinct, got {names}")
         self.type_names, self.keys, self.nonnegative = names, tuple(keys), tuple(nonnegative)
+        self._index = {t: k for k, t in enumerate(names)}
         self._values: dict = {}
+        self.version = 0  # bumped by every assignment (models cache their tables on it)
 
     def _pair(self, key):
         if not (isinstance(key, tuple) and len(key) == 2):
             raise TypeError(f"DPDParameters: index with a pair of type names, e.g. [('A', 'B')], got {key!r}")
         for t in key:
-            if t not in self.type_names:
+            if t not in self._index:
                 raise KeyError(f"DPDParameters: unknown type {t!r}; types are {self.type_names}")
-        i, j = (self.type_names.index(t) for t in key)
+        i, j = (self._index[t] for t in key)
         return (min(i, j), max(i, j))
 
     def __setitem__(self, key, value):
@@ -241,6 +293,7 @@ class DPDParameters:
                 raise ValueError(f"DPDParameters[{key}]: {n} must be >= 0, got {x}")
             out[n] = x
         self._values[k] = out
+        self.version += 1
 
     def __getitem__(self, key):
         k = self._pair(key)
@@ -250,10 +303,13 @@ class DPDParameters:
 
     def check_complete(self):
         n = len(self.type_names)
+        if len(self._values) == n * (n + 1) // 2:
+            return
         unset = [(self.type_names[i], self.type_names[j]) for i in range(n) for j in range(i, n)
                  if (i, j) not in self._values]
-        if unset:
-            raise ValueError(f"DPDParameters: every type pair must be set; missing {unset}")
+        shown = ", ".join(f"({a!r}, {b!r})" for a, b in unset[:10]) + (", ..." if len(unset) > 10 else "")
+        raise ValueError(f"DPDParameters: every type pair must be set; missing {len(unset)} of "
+                         f"{n * (n + 1) // 2}: {shown}")
 
     def table(self, key):
         """(n, n) symmetric array of parameter ``key``."""
@@ -299,13 +355,18 @@ class DPD(PairModel):
         2 or 3.
     distribution : {"uniform", "gaussian"}
         Distribution of xi_ij (unit variance).
+    table : bool, optional
+        The per-type-pair table (``uses_pair_table``) instead of the parameter tuple; default:
+        the table beyond :data:`TUPLE_TYPES` types (module docstring).
     """
 
-    pair_function = dpd_pair
     uses_density = False
     param_keys = ("a", "gamma")
+    #: (tuple path, table path): the pair functions of the two renderings (module docstring)
+    pair_functions = (dpd_pair, dpd_pair_table)
 
-    def __init__(self, params=None, kT=1.0, rc=1.0, dim=3, a=None, gamma=None, distribution="uniform"):
+    def __init__(self, params=None, kT=1.0, rc=1.0, dim=3, a=None, gamma=None, distribution="uniform",
+                 table=None):
         name = type(self).__name__
         if params is None:
             params = _single_type_params(self.param_keys, {"a": a, "gamma": gamma}, name)
@@ -323,13 +384,31 @@ class DPD(PairModel):
         rc = _check_scalar(name, "rc", rc, positive=True)
         self.kernel = PairWeight(rc, dim)
         self.n_types = len(params.type_names)
+        if table is not None and not isinstance(table, bool):
+            raise TypeError(f"{name}: table must be True, False or None, got {table!r}")
+        if table is False and self.n_types > TUPLE_TYPES:
+            raise ValueError(f"{name}: {self.n_types} types need the pair table (the parameter tuple "
+                             f"holds up to {TUPLE_TYPES})")
+        self.table = table
+        self._tab = None  # ((params.version, dt, kT), table) of the last pair_table call
 
     # ------------------------------------------------------------------ engine interface
+    @property
+    def uses_pair_table(self) -> bool:
+        """True beyond TUPLE_TYPES types (or with ``table=True``): the force pass hands
+        :meth:`pair_table` to the pair function."""
+        return self.n_types > TUPLE_TYPES if self.table is None else self.table
+
+    @property
+    def pair_function(self):
+        """:func:`dpd_pair` (parameter tuple) or :func:`dpd_pair_table` (``pair_functions``)."""
+        return self.pair_functions[1 if self.uses_pair_table else 0]
+
     def default_skin(self, dt=None, v_rms=None) -> float:
         """Verlet skin suggested to the engine [length]: :func:`thermal_skin`."""
         return thermal_skin(self.rc, dt, v_rms)
 
-    def _table(self):
+    def _tuple_pairs(self):
         p = np.zeros(16)
         n = self.n_types
         for i in range(n):
@@ -340,13 +419,37 @@ class DPD(PairModel):
         return p
 
     def parameters(self, dt: float) -> np.ndarray:
-        p = self._table()
+        """The 16-float parameter tuple at time step ``dt`` (layout: module docstring)."""
+        dist = NOISE_DISTRIBUTIONS[self.distribution]
+        if self.uses_pair_table:
+            p = np.zeros(16)
+            p[_NT] = self.n_types
+            p[_KT2DT] = 2.0 * self.kT / dt
+            p[_INV_RC] = 1.0 / self.rc
+            p[_CODE] = 8 * dist
+            return p
+        p = self._tuple_pairs()
         p[_KT2DT] = 2.0 * self.kT / dt
         p[_INV_RC] = 1.0 / self.rc
-        p[_CODE] = self.n_types + 8 * NOISE_DISTRIBUTIONS[self.distribution]
+        p[_CODE] = self.n_types + 8 * dist
         if self.n_types == 1:
             p[_SIGMA1] = math.sqrt(p[1] * p[_KT2DT])
         return p[: 16]
+
+    def pair_table(self, dt: float) -> np.ndarray:
+        """(n_types^2, 3) C-contiguous float64: row t_i * n_types + t_j (symmetric) holds a_ij
+        (A_ij for many-body DPD), gamma_ij and sigma_ij = sqrt(gamma_ij * (2 k_B T/dt)) at ``dt``.
+        Cached until ``dt``, ``kT`` or the parameters change."""
+        key = (self.params.version, float(dt), self.kT)
+        if self._tab is None or self._tab[0] != key:
+            n = self.n_types
+            g = self.params.table("gamma").reshape(n * n)
+            tab = np.empty((n * n, 3))
+            tab[:, _TA] = self.params.table(self.param_keys[0]).reshape(n * n)
+            tab[:, _TG] = g
+            tab[:, _TS] = np.sqrt(g * (2.0 * self.kT / dt))
+            self._tab = (key, tab)
+        return self._tab[1]
 
     def _check_types(self, state):
         names = tuple(state.type_names)
@@ -372,7 +475,7 @@ class DPD(PairModel):
         if self.n_types != 1 or state.dim != 3:
             return np.full(state.N, np.nan)
         rho = state.N / state.box.volume
-        a = self._table()[0]
+        a = self.params.table(self.param_keys[0])[0, 0]
         return np.full(state.N, rho * self.kT + 0.101 * a * rho * rho * self.rc ** 4)
 
     def timestep_limits(self, state, forces=None, d=None, vmax=None, amax=None) -> dict:
@@ -400,8 +503,11 @@ class DPD(PairModel):
         return out
 
     def to_dict(self) -> dict:
-        return {"type": "dpd", "params": self.params.to_dict(), "kT": self.kT, "rc": self.rc,
-                "dim": self.dim, "distribution": self.distribution}
+        d = {"type": "dpd", "params": self.params.to_dict(), "kT": self.kT, "rc": self.rc,
+             "dim": self.dim, "distribution": self.distribution}
+        if self.table is not None:
+            d["table"] = self.table
+        return d
 
     def __repr__(self):
         return f"DPD(types={self.params.type_names}, kT={self.kT}, rc={self.rc}, dim={self.dim})"

@@ -25,7 +25,10 @@ almost empty vapour at a liquid density of about 6.
 Engine plumbing: the model's ``kernel`` is a :class:`~sdpd.models.dpd.PairWeight` with support
 h = r_d for the density pass (shape (1-u)^2, W0 = 0: no self term) and rc = r_c for the force pass;
 its F(r) = w_d(r) is handed to the pair function as ``fk``, which computes w^C itself.
-``aux[:, 0]`` = rhobar_i, ``aux[:, 1]`` = type index.
+``aux[:, 0]`` = rhobar_i, ``aux[:, 1]`` = type index.  Up to three types :func:`mdpd_pair` with
+the pair parameters in the parameter tuple; more types (up to ``sdpd.models.dpd.MAX_TYPES``):
+:func:`mdpd_pair_table` with the (A_ij, gamma_ij, sigma_ij) pair table of
+:meth:`~sdpd.models.dpd.DPD.pair_table` (row t_i * n_types + t_j), as DPD.
 """
 from __future__ import annotations
 
@@ -34,12 +37,12 @@ import math
 import numba as nb
 import numpy as np
 
-from .dpd import (_CODE, _INV_RC, DPD, PairWeight, _check_scalar, _single_type_params, dpd_thermostat,
-                  dpd_weight)
+from .dpd import (_CODE, _INV_RC, _NT, _TA, _TG, _TS, DPD, PairWeight, _check_scalar, _single_type_params,
+                  dpd_thermostat, dpd_thermostat_table, dpd_weight)
 
-__all__ = ["ManyBodyDPD", "mdpd_pair", "mdpd_density_shape", "mdpd_density_norm"]
+__all__ = ["ManyBodyDPD", "mdpd_pair", "mdpd_pair_table", "mdpd_density_shape", "mdpd_density_norm"]
 
-_B = 14  # slot of B in the parameter vector (pair table 0-11, 2kT/dt 12, 1/rc 13, code 15)
+_B = 14  # slot of B in the parameter tuple (the other slots: sdpd.models.dpd)
 
 
 @nb.njit(cache=True, inline="always", fastmath=False)
@@ -56,7 +59,8 @@ def mdpd_density_norm(r_d: float, dim: int) -> float:
 
 @nb.njit(cache=True, inline="always", fastmath=True)
 def mdpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
-    """Many-body DPD pair force on i from j (contract: sdpd.engine.templates); fk = w_d(r)."""
+    """Many-body DPD pair force on i from j, up to three types, the pair parameters in the
+    parameter tuple (contract: sdpd.models.base; layout: sdpd.models.dpd); fk = w_d(r)."""
     ka = 0
     code = p[_CODE]
     ntypes = code - 8.0 if code >= 8.0 else code
@@ -72,6 +76,19 @@ def mdpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return c * ex, c * ey, c * ez, fdx, fdy, fdz, frx, fry, frz
 
 
+@nb.njit(cache=True, inline="always", fastmath=True)
+def mdpd_pair_table(p, aux, tab, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
+    """Many-body DPD pair force on i from j, any number of types: A_ij, gamma_ij, sigma_ij from
+    row t_i * n_types + t_j of the pair table (types in aux[:, 1]); fk = w_d(r)."""
+    k = int(aux[i, 1]) * int(p[_NT]) + int(aux[j, 1])
+    dist = 0 if p[_CODE] < 8.0 else 1
+    wc = 1.0 - r * p[_INV_RC]  # r < r_c in the force pass
+    ex, ey, ez, fdx, fdy, fdz, frx, fry, frz = dpd_thermostat_table(tab[k, _TG], tab[k, _TS], dist, wc,
+                                                                    dx, dy, dz, r, vx, vy, vz, key)
+    c = tab[k, _TA] * wc + p[_B] * (aux[i, 0] + aux[j, 0]) * fk
+    return c * ex, c * ey, c * ez, fdx, fdy, fdz, frx, fry, frz
+
+
 class ManyBodyDPD(DPD):
     """Many-body DPD of Warren (2003) on the shared pair engine.
 
@@ -84,21 +101,21 @@ class ManyBodyDPD(DPD):
         Density-dependent repulsion [energy length^(D-1)], > 0, the same for every pair.
     r_d : float
         Range of the repulsion and of the density weight [length], 0 < r_d < rc (Warren: 0.75).
-    kT, rc, dim, distribution : as :class:`~sdpd.models.dpd.DPD`.
+    kT, rc, dim, distribution, table : as :class:`~sdpd.models.dpd.DPD`.
     """
 
-    pair_function = mdpd_pair
+    pair_functions = (mdpd_pair, mdpd_pair_table)
     uses_density = True
     param_keys = ("A", "gamma")
 
     def __init__(self, params=None, B=25.0, r_d=0.75, kT=1.0, rc=1.0, dim=3, A=None, gamma=None,
-                 distribution="uniform"):
+                 distribution="uniform", table=None):
         name = type(self).__name__
         if params is None:
             params = _single_type_params(self.param_keys, {"A": A, "gamma": gamma}, name)
         elif A is not None or gamma is not None:
             raise ValueError(f"{name}: give either params or A/gamma, not both")
-        super().__init__(params, kT=kT, rc=rc, dim=dim, distribution=distribution)
+        super().__init__(params, kT=kT, rc=rc, dim=dim, distribution=distribution, table=table)
         self.B = _check_scalar(name, "B", B, positive=True)
         r_d = _check_scalar(name, "r_d", r_d, positive=True)
         if not r_d < self.rc:
@@ -129,7 +146,7 @@ class ManyBodyDPD(DPD):
         (an estimate; nan otherwise)."""
         if self.n_types != 1 or state.dim != 3:
             return np.full(state.N, np.nan)
-        A = self._table()[0]
+        A = self.params.table("A")[0, 0]
         rho = np.asarray(d, dtype=np.float64)
         al = 0.101
         return rho * self.kT + al * A * rho ** 2 + 2 * al * self.B * self.r_d ** 4 * (rho ** 3 - 4.16 * rho ** 2 + 18.0)
