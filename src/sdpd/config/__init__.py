@@ -47,7 +47,8 @@ from __future__ import annotations
 from .build import build_guards, build_simulation
 from .schema import ARRAY_TABLES, EOS_PARAMS, SCHEMA, TOP, CaseError, Key
 from .toml_io import _toml_value, case_to_toml, load_case, loads_case, schema_help, set_override, to_plain
-from .validate import MAX_PARTICLES, lattice_box, validate_case, wall_layers
+from .flows import wall_layers
+from .validate import MAX_PARTICLES, lattice_box, validate_case
 
 __all__ = ["CaseError", "SCHEMA", "load_case", "loads_case", "validate_case", "build_simulation", "build_guards",
            "case_to_toml", "schema_help", "set_override"]

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-__all__ = ["has_flow", "build_flow_simulation", "exact_velocity", "profile_logger", "profile_start",
+__all__ = ["has_flow", "wall_layers", "build_flow_simulation", "exact_velocity", "profile_logger", "profile_start",
            "write_profile", "scaled_case"]
 
 
@@ -38,6 +38,15 @@ def _cells(n, D):
     return [int(n)] * D if not isinstance(n, list) else [int(k) for k in n]
 
 
+def wall_layers(case) -> int:
+    """walls.layers, or its default ceil(rc / spacing) (a wall at least rc thick)."""
+    s, k, w = case["system"], case["kernel"], case["walls"]
+    if w.get("layers") is not None:
+        return w["layers"]
+    rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * s["spacing"]
+    return int(math.ceil(rc / s["spacing"] - 1e-9))
+
+
 def build_flow_simulation(case, kernel, eos):
     """The Simulation of a case with walls / body force / shear (called by build_simulation).
 
@@ -50,7 +59,6 @@ def build_flow_simulation(case, kernel, eos):
     from ..models import IsothermalSDPD
     from ..models.wall_sdpd import WallSDPD
     from ..builders.lattice import fluid_state
-    from .validate import wall_layers
     from ..simulation import Simulation
     from ..boundaries.walls import FLUID, channel_state
 
@@ -96,7 +104,6 @@ def exact_velocity(case, y, box_ly):
     y' = y - lo (docs/walls-and-flows.md); reverse Poiseuille (docs/walls-and-flows.md); Lees-Edwards shear:
     gamma-dot (y - L_y/2).  nu = eta / rho0.
     """
-    from .validate import wall_layers
     from ..analysis.reference_flows import couette_profile, poiseuille_profile, reverse_poiseuille_profile
     s, m, w, fl = (case[t] for t in ("system", "model", "walls", "flow"))
     nu = m["eta"] / s["rho0"]

@@ -9,10 +9,11 @@ import difflib
 import math
 import re
 
+from .flows import wall_layers
 from .schema import (_LATTICE_DIM, ARRAY_TABLES, DPD_MODELS, DPD_SYSTEM, EOS_PARAMS, MODEL_TYPES, PAIR_KEYS,
                      SCHEMA, SDPD_ONLY_TABLES, TOP, CaseError, Key)
 
-__all__ = ["validate_case", "wall_layers", "lattice_box", "MAX_PARTICLES"]
+__all__ = ["validate_case", "lattice_box", "MAX_PARTICLES"]
 
 
 _NAME = re.compile(r"[A-Za-z0-9_]+")
@@ -292,13 +293,6 @@ def _cross_checks(case, errors):
                                 f"- zeta would be negative (spec Sec. 5.1)"))
 
 
-def wall_layers(case) -> int:
-    """walls.layers, or its default ceil(rc / spacing) (a wall at least rc thick)."""
-    s, k, w = case["system"], case["kernel"], case["walls"]
-    if w.get("layers") is not None:
-        return w["layers"]
-    rc = k["rc"] if k["rc"] is not None else k["rc_over_spacing"] * s["spacing"]
-    return int(math.ceil(rc / s["spacing"] - 1e-9))
 
 
 def _flow_checks(case, errors):

@@ -80,8 +80,10 @@ def _model_classes():
     try:
         from ..models.dpd import DPD
         from ..models.mdpd import ManyBodyDPD
+        from ..models.dpde import EnergyConservingDPD
         table["dpd"] = _pair_parameter_model(DPD)
         table["mdpd"] = _pair_parameter_model(ManyBodyDPD)
+        table["dpde"] = EnergyConservingDPD
     except ImportError:  # pragma: no cover
         pass
     table.update(_EXTRA_MODELS)
