@@ -61,6 +61,11 @@ def _measure_dpd(tree_src, case, threads, timeout):
     return _run(["-c", code], tree_src, threads, timeout)
 
 
+def _cpu_model():
+    import bench_engine  # (its machine facts: CPU model, usable CPUs)
+    return bench_engine.machine_info().get("cpu_model")
+
+
 def compare(rev, kind, cases, threads, rounds, timeout, out=None):
     """Measure ``cases`` (dicts for the worker) for the old (``rev``) and the new code; print the
     table and write the JSON (benchmarks/results/against-<kind>-<date>.json)."""
@@ -104,17 +109,7 @@ def compare(rev, kind, cases, threads, rounds, timeout, out=None):
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(out, "w") as fh:
         json.dump(dict(kind=kind, new=head, old=old_sha, old_rev=rev, rounds=rounds, date=stamp,
-                       cpu=_cpu(), loadavg_end=list(os.getloadavg()), rows=rows), fh, indent=1)
+                       cpu=_cpu_model(), loadavg_end=list(os.getloadavg()), rows=rows), fh, indent=1)
     print(f"wrote {out}")
     return rows
 
-
-def _cpu():
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return None
