@@ -99,8 +99,9 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.against:
         import _commits
-        return _commits.compare(a.against, "dpd", [dict(L=a.L, steps=a.steps, repeats=a.repeats, neq=a.neq)],
-                                [int(t) for t in a.threads.split(",")], a.rounds, a.timeout, a.out)
+        _commits.compare(a.against, "dpd", [dict(L=a.L, steps=a.steps, repeats=a.repeats, neq=a.neq)],
+                         [int(t) for t in a.threads.split(",")], a.rounds, a.timeout, a.out)
+        return 0
     threads = [int(t) for t in a.threads.split(",")]
     skins = [None if s.strip() == "auto" else float(s) for s in a.skins.split(",")]
     lammps_skins = [float(s) for s in a.lammps_skins.split(",")]

@@ -196,7 +196,8 @@ def main(argv=None):
         import _commits
         cases = [dict(dim=d, n=n, warmup=w, steps=s, repeats=r)
                  for d, n, w, s, r in (args.cases or PROFILES["quick" if args.quick else "default"])]
-        return _commits.compare(args.against, "engine", cases, args.threads, args.rounds, args.timeout, args.out)
+        _commits.compare(args.against, "engine", cases, args.threads, args.rounds, args.timeout, args.out)
+        return 0
 
     cases = args.cases or PROFILES["quick" if args.quick else "default"]
     profile = "custom" if args.cases else ("quick" if args.quick else "default")
