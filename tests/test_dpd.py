@@ -1,11 +1,11 @@
-"""Classical DPD (Groot & Warren 1997) on the shared engine (issue 4; spec Sec. 14, 13.12).
+"""Classical DPD (Groot & Warren 1997) on the shared engine (docs/dpd.md).
 
 Reference numbers from LAMMPS 22 Jul 2025 (``pair_style dpd``, fix nve = velocity Verlet with
-lambda = 1/2, Gaussian noise), shared/peers/README.md and the runs recorded below:
+lambda = 1/2, Gaussian noise), measured with benchmarks/lammps/dpd_temperature.in and the runs below:
 rho = 3, a = 25, gamma = 4.5, k_B T = 1, r_c = 1:
-  dt = 0.01: T = 1.0035 +- 0.0007, P = 23.690 +- 0.005 (N = 24,000, peers);
+  dt = 0.01: T = 1.0035 +- 0.0007, P = 23.690 +- 0.005 (N = 24,000);
              T = 1.00487 +- 0.00031 (N = 3000, L = 10, 16 seeds; docs/dpd.md deck);
-  dt = 0.04: T = 1.0281 +- 0.0004, P = 23.841 (peers); T = 1.02822 +- 0.00046 (L = 10, 4 seeds).
+  dt = 0.04: T = 1.0281 +- 0.0004, P = 23.841 (N = 24,000); T = 1.02822 +- 0.00046 (L = 10, 4 seeds).
 """
 import math
 
@@ -61,7 +61,7 @@ def test_parameters_mapping_is_validated_and_symmetric():
 
 
 def test_forces_match_brute_force_with_three_types():
-    """Engine forces (k_B T = 0: conservative + dissipative) equal the formula of spec Sec. 14
+    """Engine forces (k_B T = 0: conservative + dissipative) equal the formula of docs/dpd.md
     pair by pair for a random three-type mixture, and the total momentum change is zero."""
     names = ("A", "B", "C")
     p = DPDParameters(names)
@@ -115,7 +115,7 @@ def test_random_force_obeys_fdt_prefactor():
 
 def test_equation_of_state_groot_warren():
     """rho = 3, a = 25, k_B T = 1, dt = 0.01: P = 23.7 within 1% (LAMMPS: 23.690 +- 0.005;
-    Groot-Warren's fit P = rho kT + 0.101 a rho^2 = 25.7 is known not to match, shared/peers).
+    Groot-Warren's fit P = rho kT + 0.101 a rho^2 = 25.7 is known not to match at rho = 3).
 
     The pressure of sim.thermo() is the kinetic part plus the virial of conservative,
     dissipative and random forces; in equilibrium the dissipative and random parts average to
@@ -198,7 +198,7 @@ def test_temperature_bias_matches_lammps(dt, seeds):
 @pytest.mark.slow
 @pytest.mark.parametrize("dt, seeds", [(0.01, (1, 2)), (0.04, (1, 2, 3, 4))])
 def test_temperature_within_half_percent_groot_warren_lambda(dt, seeds):
-    """T_kin at dt = 0.01 within 0.5% of k_BT (issue 4), with the DPD velocity Verlet of Groot &
+    """T_kin at dt = 0.01 within 0.5% of k_BT, with the DPD velocity Verlet of Groot &
     Warren, J. Chem. Phys. 107, 4423 (1997), at their lambda = 0.65 (the force-evaluation
     velocity v + lambda dt f/m), which cancels the O(dt) heating of lambda = 1/2 at this state
     point: measured +0.04 +- 0.04% at dt = 0.01 (8 seeds) and +0.10 +- 0.04% at dt = 0.04 (4).

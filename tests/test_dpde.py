@@ -1,4 +1,4 @@
-"""Energy-conserving DPD (issue 4, item 2; sdpd.models.dpde): energy, momentum and equilibrium.
+"""Energy-conserving DPD (sdpd.models.dpde): energy, momentum and equilibrium.
 
 DPDE shares ThermalSDPD's energy channels and ThermalSplitting, so its dissipative, random and
 conduction parts conserve E = KE + sum u_i (+ the pair potential) to round-off; the conservative

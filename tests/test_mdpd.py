@@ -1,4 +1,4 @@
-"""Many-body DPD (Warren, PRE 68, 066702 (2003)) on the shared engine (issue 4)."""
+"""Many-body DPD (Warren, PRE 68, 066702 (2003)) on the shared engine."""
 import math
 
 import numpy as np

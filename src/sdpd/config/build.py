@@ -29,7 +29,7 @@ def build_simulation(case: dict):
     """Construct the :class:`sdpd.Simulation` a resolved case describes (no writers attached).
 
     Raises :class:`CaseError` for parameter combinations the objects refuse (e.g. a box
-    shorter than 2 (rc + skin), or a dt beyond the spec Sec. 11.1 limits).
+    shorter than 2 (rc + skin), or a dt beyond the docs/model.md limits).
     """
     from ..physics.eos import IdealGasEOS, LinearEOS, TaitEOS
     from ..integrators.schemes import VelocityVerlet

@@ -65,7 +65,7 @@ SCHEMA = {
         "rho0": Key("float", 1.0, "reference mass density", "mass/length^D", minimum=0, exclusive=True),
     },
     "eos": {
-        "type": Key("str", "tait", "equation of state P(rho) (spec Sec. 4.1)",
+        "type": Key("str", "tait", "equation of state P(rho) (docs/model.md)",
                     choices=("tait", "linear", "ideal_gas")),
     },
     "kernel": {
@@ -86,14 +86,14 @@ SCHEMA = {
         "kT": Key("float", 0.01, "thermal energy k_B T (0 = no noise, deterministic SPH); "
                   "also the initial Maxwell-Boltzmann temperature", "energy", minimum=0),
         "noise": Key("str", "vector", "random-force construction: vector = (C), matrix = (A) "
-                     "(spec Sec. 5.2)", choices=("vector", "matrix")),
-        "distribution": Key("str", "uniform", "random numbers (spec Sec. 11.6)",
+                     "(docs/model.md)", choices=("vector", "matrix")),
+        "distribution": Key("str", "uniform", "random numbers (docs/architecture.md)",
                             choices=("uniform", "gaussian")),
     },
     "integrator": {
-        "dt": Key("float", 0.01, "time step (checked against spec Sec. 11.1)", "time",
+        "dt": Key("float", 0.01, "time step (checked against docs/model.md)", "time",
                   minimum=0, exclusive=True),
-        "lam": Key("float", 0.5, "Groot-Warren lambda (0.5 = velocity Verlet; spec Sec. 11.2)",
+        "lam": Key("float", 0.5, "Groot-Warren lambda (0.5 = velocity Verlet; docs/model.md)",
                    minimum=0, maximum=1),
         "steps": Key("int", 1000, "number of time steps", minimum=0),
         "dt_policy": Key("str", "refuse", "when dt exceeds the Sec. 11.1 limits",
@@ -103,12 +103,12 @@ SCHEMA = {
         "skin": Key("float", None, "Verlet skin; default 0.05 rc (DPD models: chosen from dt and the thermal speed)", "length", minimum=0),
     },
     "thermal": {
-        "enabled": Key("bool", False, "non-isothermal SDPD (spec Secs. 6-7; docs/thermal.md) instead "
+        "enabled": Key("bool", False, "non-isothermal SDPD (docs/thermal.md) instead "
                        "of isothermal; [model] eta, zeta, distribution apply, [model] kT sets the initial "
                        "velocities"),
         "form": Key("str", "energy", "evolved thermal variable: internal energy or entropy",
                     choices=("energy", "entropy")),
-        "relation": Key("str", "tait_thermal", "fundamental relation of a particle (spec Sec. 4.2): "
+        "relation": Key("str", "tait_thermal", "fundamental relation of a particle (docs/thermal.md): "
                         "tait_thermal = the [eos] liquid + C T; ideal_gas ignores [eos]",
                         choices=("tait_thermal", "ideal_gas")),
         "cv": Key("float", 100.0, "tait_thermal: heat capacity per unit mass (C = cv m); ideal_gas: "
@@ -120,10 +120,10 @@ SCHEMA = {
                      minimum=0),
         "kB": Key("float", 1.0, "Boltzmann constant (temperatures in energy units when 1)",
                   "energy/temperature", minimum=0, exclusive=True),
-        "kB_corrections": Key("bool", True, "include the O(kB/C) terms (spec Sec. 6.3)"),
-        "kB_measure": Key("str", "ER", "equilibrium-measure convention (spec Sec. 7.1)",
+        "kB_corrections": Key("bool", True, "include the O(kB/C) terms (docs/thermal.md)"),
+        "kB_measure": Key("str", "ER", "equilibrium-measure convention (docs/thermal.md)",
                           choices=("ER", "energy")),
-        "noise": Key("str", "vector", "random force: vector = spec Sec. 5.2 (C), review = review "
+        "noise": Key("str", "vector", "random force: vector = construction (C) of docs/model.md, review = review "
                      "Eqs. (3)-(5)", choices=("vector", "review")),
         "fluctuations": Key("bool", True, "false: deterministic limit kB -> 0 (no noise, no kB terms)"),
         "T0": Key("float", None, "initial particle temperature; default model.kT / kB", "temperature",
@@ -134,7 +134,7 @@ SCHEMA = {
                             "temperature_profile.csv at the end; 0 = none", minimum=0),
     },
     "walls": {
-        "type": Key("str", "none", "frozen-particle walls (spec Sec. 12; docs/walls-and-flows.md): channel "
+        "type": Key("str", "none", "frozen-particle walls (docs/walls-and-flows.md): channel "
                     "= two planar walls normal to y; system.n then counts the fluid cells and the wall "
                     "layers are added on both sides; curved = the cylinders and spheres of the "
                     "[[walls.cylinder]] / [[walls.sphere]] entries, cut from the lattice of [system]",
@@ -153,9 +153,9 @@ SCHEMA = {
     },
     "flow": {
         "body_force": Key("float", 0.0, "acceleration g along x on the fluid (force per unit mass; "
-                          "spec Sec. 13.6)", "length/time^2"),
+                          "docs/walls-and-flows.md)", "length/time^2"),
         "forcing": Key("str", "uniform", "uniform = g everywhere; reverse_poiseuille = +g for y < L_y/2, "
-                       "-g above (spec Sec. 13.7, periodic box without walls)",
+                       "-g above (docs/walls-and-flows.md, periodic box without walls)",
                        choices=("uniform", "reverse_poiseuille")),
         "shear_rate": Key("float", 0.0, "Lees-Edwards shear rate du_x/dy of the periodic box (spec "
                           "Sec. 12); 0 = ordinary periodic box", "1/time"),

@@ -290,7 +290,7 @@ def _cross_checks(case, errors):
     if m["zeta"] > (D + 2) * m["eta"] / D:
         errors.append(CaseError(f"model.zeta: {m['zeta']:g} exceeds (D+2) eta / D = "
                                 f"{(D + 2) * m['eta'] / D:g}; the friction coefficient a = (D+2) eta/D "
-                                f"- zeta would be negative (spec Sec. 5.1)"))
+                                f"- zeta would be negative (docs/model.md)"))
 
 
 
@@ -325,7 +325,7 @@ def _flow_checks(case, errors):
                                     "velocity / angular_velocity) for Couette flow"))
         if fl["forcing"] == "reverse_poiseuille":
             errors.append(CaseError("flow.forcing: reverse_poiseuille is the periodic flow without walls "
-                                    "(spec Sec. 13.7); use \"uniform\" in a channel"))
+                                    "(docs/walls-and-flows.md); use \"uniform\" in a channel"))
     else:
         for key in ("velocity_lo", "velocity_hi"):
             if w[key] != 0.0:

@@ -1,4 +1,4 @@
-"""Classical dissipative particle dynamics (Groot & Warren 1997; SDPD-spec Sec. 14, review Eq. (6)).
+"""Classical dissipative particle dynamics (Groot & Warren 1997; docs/dpd.md, review Eq. (6)).
 
 Pair forces on i from j, r_ij = r_i - r_j, e_ij = r_ij/r_ij, v_ij = v_i - v_j:
 
@@ -7,7 +7,7 @@ Pair forces on i from j, r_ij = r_i - r_j, e_ij = r_ij/r_ij, v_ij = v_i - v_j:
     F^R_ij =  sigma_ij w^R(r_ij) xi_ij e_ij / sqrt(dt),   w^R = w^C,  xi_ij = xi_ji
     sigma_ij^2 = 2 gamma_ij k_B T                         (fluctuation-dissipation)
 
-(the minus on F^D is missing in the extracted review text; spec Sec. 14).  xi_ij has zero mean
+(the minus on F^D is missing in the extracted review text; docs/dpd.md).  xi_ij has zero mean
 and unit variance: the first number of the pair's counter-based draw (:mod:`sdpd.physics.noise`), uniform
 (default, as Groot & Warren used) or Gaussian (as LAMMPS's ``pair_style dpd``).  There is no
 energy equation and no SPH density; the engine skips its density pass (``uses_density = False``).
@@ -340,7 +340,7 @@ def _check_scalar(cls_name, name, val, positive=False):
 
 
 class DPD(PairModel):
-    """Groot-Warren DPD (spec Sec. 14) on the shared pair engine.
+    """Groot-Warren DPD (docs/dpd.md) on the shared pair engine.
 
     Parameters
     ----------
@@ -470,7 +470,7 @@ class DPD(PairModel):
         return out
 
     def pressures(self, state, d):
-        """Groot-Warren's EOS estimate P = rho k_B T + alpha a rho^2 (alpha = 0.101, spec Sec. 13.12),
+        """Groot-Warren's EOS estimate P = rho k_B T + alpha a rho^2 (alpha = 0.101, docs/dpd.md),
         3D single type only, else nan (a per-particle pressure is not defined in DPD)."""
         if self.n_types != 1 or state.dim != 3:
             return np.full(state.N, np.nan)
@@ -516,7 +516,7 @@ class DPD(PairModel):
 # ----------------------------------------------------------------------------- estimates
 def marsh_self_diffusion(gamma, n, kT, rc, dim=3):
     """Kinetic-theory self-diffusion of DPD without conservative forces (Marsh, Backx & Ernst,
-    PRE 56, 1676 (1997); spec Sec. 13.12): D = k_B T / zeta with the mean-field friction
+    PRE 56, 1676 (1997); docs/dpd.md): D = k_B T / zeta with the mean-field friction
     zeta = (gamma n / D) int w^D(r) d^D r, w^D = (1 - r/r_c)^2:
     3D: zeta = 2 pi gamma n r_c^3/45 (D_self = 45 k_B T/(2 pi gamma n r_c^3)); 2D: pi gamma n r_c^2/12."""
     zeta = gamma * n * (2.0 * math.pi * rc ** 3 / 45.0 if dim == 3 else math.pi * rc ** 2 / 12.0)

@@ -1,5 +1,5 @@
 """Energy-conserving DPD, DPDE (Español, Europhys. Lett. 40, 631 (1997); Bonet Avalos & Mackie,
-Europhys. Lett. 40, 141 (1997); spec Sec. 7 notes that energy-variable SDPD is structurally DPDE).
+Europhys. Lett. 40, 141 (1997); docs/thermal.md notes that energy-variable SDPD is structurally DPDE).
 
 Each particle carries an internal energy u_i = C T_i (constant heat capacity C per particle).
 Pair forces on i from j, with w(r) = max(1 - r/r_c, 0), e_ij = r_ij/r_ij, v_ij = v_i - v_j:
