@@ -17,9 +17,10 @@ def add_parser(sub):
 def command(args):
     if args.name is None:
         print("built-in cases (sdpd cases NAME prints one; sdpd run NAME runs it):")
+        width = max(len(n) for n in CASES) + len(" (default)")
         for name in CASES:
-            mark = " (default)" if name == DEFAULT_CASE else ""
-            print(f"  {name:<10}{mark:<10} {case_summary(name)}")
+            label = name + (" (default)" if name == DEFAULT_CASE else "")
+            print(f"  {label:<{width}}  {case_summary(name)}")
         return 0
     try:
         sys.stdout.write(case_text(args.name))
