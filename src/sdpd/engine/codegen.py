@@ -10,25 +10,37 @@ their shared pieces ``common.mako``), rendered by Mako with the flags of a :clas
 flag value raises :class:`ValueError` and a name the templates use but were not given raises
 ``NameError`` (Mako's strict mode), in every Python mode.
 
-Generated files live in :func:`cache_dir` (``$SDPD_CACHE_DIR``, else ``$XDG_CACHE_HOME/sdpd``,
-else ``~/.cache/sdpd``).  A file's name is a hash of its rendered source, the package version
-and the source of every module of the package the generated module reaches by import (the
-plug-ins, what they call, the noise, the cell walk): exactly the code that can be inlined into
-the pass, so editing a model recompiles its passes and editing the command line does not.
-Files are written atomically (temporary file + rename), so concurrent processes are safe.
+Generated files live in :func:`cache_dir`: ``$SDPD_CACHE_DIR/generated``, else
+``$XDG_CACHE_HOME/sdpd/generated``, else ``~/.cache/sdpd/generated``; numba caches their machine
+code in the ``__pycache__`` beside them.  Deleting the folder clears the cache (the next run
+compiles again).  A file's name is a hash of its rendered source, the package version and the
+source of every module of the package the generated module reaches by import (the plug-ins,
+what they call, the noise, the cell walk): exactly the code that can be inlined into the pass,
+so editing a model recompiles its passes and editing the command line does not.  Files are
+written atomically (temporary file + rename), so concurrent processes are safe.
+
+The cache holds code that sdpd runs, so it must be private (else :class:`CacheError`): a real
+directory (no symbolic link) of the user, not writable by group or others, in a folder that
+others cannot write (or sticky, as ``/tmp``); sdpd creates its folders with mode 0700.  The
+``__pycache__`` lies inside it, so the same check covers it.  A file is imported only if it is
+a regular file of the user holding exactly the rendered source; one that differs is rewritten.
 """
 from __future__ import annotations
 
 import ast
+import atexit
 import dataclasses
 import hashlib
 import importlib.util
 import os
+import shutil
+import stat
 import sys
 import tempfile
+import warnings
 
-__all__ = ["PassVariant", "cache_dir", "compile_passes", "render_passes", "load_generated",
-           "reachable_modules"]
+__all__ = ["CacheError", "PassVariant", "cache_dir", "compile_passes", "render_passes",
+           "load_generated", "reachable_modules"]
 
 _loaded: dict[str, object] = {}
 _rendered: dict[tuple, tuple[str, str]] = {}  # (plug-in names, variant) -> (density, force) sources
@@ -76,20 +88,83 @@ class PassVariant:
                 "split": self.split, "table": self.table}
 
 
+class CacheError(RuntimeError):
+    """The folder of generated code, or a file in it, is not private to the user (the message
+    names it, the problem and the fix)."""
+
+
+_FIX = "set SDPD_CACHE_DIR to a folder of your own"
+_fallback: dict[str, str] = {}  # preferred folder -> this process's private temporary folder
+
+
+def _uid() -> int:
+    return os.getuid()
+
+
+def _refuse(path, problem, fix=_FIX):
+    raise CacheError(f"sdpd cache {path} {problem}: another user could plant code that sdpd runs; {fix}")
+
+
+def _check_private(d, parent=False):
+    """Refuse ``d`` unless it is a real directory of the user, not writable by group or others;
+    ``parent``: also refuse a folder above it where others could rename it away (not sticky)."""
+    st = os.lstat(d)
+    if not stat.S_ISDIR(st.st_mode):
+        _refuse(d, "is a symbolic link" if stat.S_ISLNK(st.st_mode) else "is not a folder",
+                f"remove it or {_FIX}")
+    if st.st_uid != _uid():
+        _refuse(d, f"is owned by uid {st.st_uid}, not by you (uid {_uid()})")
+    if st.st_mode & 0o022:
+        _refuse_writable(d, st.st_mode)
+    up = os.path.dirname(d)
+    mode = os.stat(up).st_mode if parent else 0
+    if mode & 0o022 and not mode & stat.S_ISVTX:
+        _refuse_writable(up, mode)
+
+
+def _refuse_writable(path, mode):
+    _refuse(path, f"is writable by group or others (mode {mode & 0o777:o})",
+            f"run chmod go-w {path} or {_FIX}")
+
+
 def cache_dir() -> str:
-    d = os.environ.get("SDPD_CACHE_DIR")
-    if not d:
-        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-        d = os.path.join(base, "sdpd")
-    d = os.path.join(d, "generated")
+    """The private folder of generated modules (rules: the module docstring).  One that exists
+    but is not private raises :class:`CacheError`, never passed over: the user must learn that
+    someone could have planted code there.  One that cannot be created or written (read-only
+    home, container) does not stop the run, which should not fail for want of a cache: the code
+    goes to a fresh ``tempfile.mkdtemp`` folder (mode 0700, a name nobody can take first),
+    removed at exit, and a warning says so once."""
+    base = os.environ.get("SDPD_CACHE_DIR")
+    if not base:
+        home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        base = os.path.join(home, "sdpd")
+    base = os.path.abspath(base)
+    d = os.path.join(base, "generated")
+    if d in _fallback:
+        return _fallback[d]
+    created = [p for p in (base, d) if not os.path.lexists(p)]
     try:
-        os.makedirs(d, exist_ok=True)
-        if not os.access(d, os.W_OK):
-            raise PermissionError(d)
-    except OSError:
-        d = os.path.join(tempfile.gettempdir(), f"sdpd-generated-{os.getuid()}")
-        os.makedirs(d, exist_ok=True)
+        os.makedirs(d, mode=0o700, exist_ok=True)
+        for p in created:
+            os.chmod(p, 0o700)  # makedirs' mode is masked by the umask, an intermediate's ignored
+    except OSError as exc:
+        if not os.path.lexists(d):
+            return _private_temporary(d, exc.strerror or str(exc))
+    for p in created:
+        _check_private(p)
+    _check_private(d, parent=True)
+    if not os.access(d, os.W_OK | os.X_OK):
+        return _private_temporary(d, "not writable")
     return d
+
+
+def _private_temporary(d, why):
+    tmp = _fallback[d] = tempfile.mkdtemp(prefix="sdpd-generated-")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)
+    warnings.warn(f"sdpd: cannot use the cache folder {d} ({why}); generated code goes to the private "
+                  f"folder {tmp} for this process only, so the pair passes are compiled again in every "
+                  f"run ({_FIX} to keep them)", RuntimeWarning, stacklevel=3)
+    return tmp
 
 
 def _template(name):
@@ -188,18 +263,38 @@ def _key(src: str) -> str:
     return _keys[src]
 
 
+def _verified(path, data) -> bool:
+    """Whether the file ``path`` holds exactly ``data`` (False if absent); a file that is not a
+    regular file of the user (a link, someone else's) raises :class:`CacheError`."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return False
+    if not stat.S_ISREG(st.st_mode):
+        _refuse(path, "is not a regular file", f"remove it or {_FIX}")
+    if st.st_uid != _uid():
+        _refuse(path, f"is owned by uid {st.st_uid}, not by you (uid {_uid()})", f"remove it or {_FIX}")
+    with open(path, "rb") as fh:
+        return fh.read() == data
+
+
 def load_generated(src: str) -> object:
     """Write the module source ``src`` to the cache directory and import it (named by
-    :func:`_key`: the source, the version and every package module it reaches)."""
+    :func:`_key`: the source, the version and every package module it reaches).
+
+    An existing file is imported only if its bytes are exactly ``src``; one that differs
+    (planted or corrupted) is rewritten atomically first.  One owned by someone else, or not a
+    regular file, raises :class:`CacheError`."""
     modname = "sdpd_generated_" + _key(src)
     if modname in _loaded:
         return _loaded[modname]
     d = cache_dir()
     path = os.path.join(d, modname + ".py")
-    if not os.path.exists(path):
+    data = src.encode("utf-8")
+    if not _verified(path, data):
         fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(src)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
         os.replace(tmp, path)
     spec = importlib.util.spec_from_file_location(modname, path)
     mod = importlib.util.module_from_spec(spec)
