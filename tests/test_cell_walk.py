@@ -48,10 +48,10 @@ def _run(make, cell_walk, slab, steps=25):
 
 @pytest.mark.parametrize("make,slab", [
     (_dpd_3d, True),    # force, virial and slab-virial passes
-    # with the density pass.  In the slow set: one clean-clone CI run (2 workers, empty caches)
-    # found the virial pressures different in the last bits here (not reproduced in 5 local
-    # runs); until that is understood, the default suite does not claim it
-    pytest.param(_mdpd_3d, False, marks=pytest.mark.slow),
+    # with the density pass (the many-body density).  The passes allow the compiler no
+    # reassociation and no fused multiply-adds (sdpd.physics.FASTMATH), so the same pairs in
+    # the same order give the same bits whatever code surrounds them
+    (_mdpd_3d, False),
     pytest.param(_sdpd_2d, True, marks=pytest.mark.slow),  # 2D (compiles two more pass sets)
 ], ids=["dpd3d", "mdpd3d", "sdpd2d"])
 def test_cell_walk_equals_list_bit_for_bit(make, slab):

@@ -40,10 +40,11 @@ import numpy as np
 
 from .cell_walk import (LANES, positions_by_axis, walk_candidates, walk_candidates_fast,  # noqa: F401
                         walk_candidates_general)
+from ..physics import FASTMATH
 
 __all__ = ["NeighborList", "brute_force_pairs"]
 
-_pjit = dict(cache=True, parallel=True, fastmath=True)
+_pjit = dict(cache=True, parallel=True, fastmath=FASTMATH)
 
 # Cells are r_list / divisions wide; the stencil then reaches `divisions` cells each way.  Two
 # divisions (125 cells of (r/2)^3 = 15.6 r^3 of candidates per particle instead of 27 r^3) pay

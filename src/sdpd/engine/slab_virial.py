@@ -39,7 +39,7 @@ def _add9(sv, s, k, off, q, d0, d1, d2, f0, f1, f2):
     sv[s, k, off + 8] += q * d2 * f2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def deposit_segment(sv, s, ya, da, svg, d0, d1, d2, c0, c1, c2, e0, e1, e2, g0, g1, g2):
     """Book one pair's virial (categories conservative c, dissipative e, random g; layout
     9 cat + 3a + b as the box virial) into the slabs of ``sv[s]`` (shape (n_slab, bins, 27)).

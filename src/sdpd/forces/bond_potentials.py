@@ -71,6 +71,7 @@ import numba as nb
 import numpy as np
 
 from ..errors import SimulationError
+from ..physics import FASTMATH
 
 __all__ = ["HarmonicBond", "FENEBond", "HarmonicAngle", "BondOverstretched", "bond_forces",
            "angle_forces", "potential_from_dict"]
@@ -235,7 +236,7 @@ def potential_from_dict(d: dict):
 
 
 # ----------------------------------------------------------------------------- compiled loops
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def _separation(x, L, a, b):
     """Minimum-image x_a - x_b (the pair passes' convention; L of size 5: Lees-Edwards)."""
     dx = x[a, 0] - x[b, 0]
@@ -258,7 +259,7 @@ def _separation(x, L, a, b):
     return dx, dy, dz
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def _add_central(f, W, a, b, c, dx, dy, dz):
     """f_a += c r_ab, f_b -= c r_ab, W += c r_ab r_ab (symmetric bit for bit)."""
     fx = c * dx
@@ -284,7 +285,7 @@ def _add_central(f, W, a, b, c, dx, dy, dz):
     W[2, 1] += yz
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def _harmonic_bonds(x, L, rows, btype, k, r0, f):
     """Harmonic bonds: adds f_ab = -k (r - r0) r_ab / r to f[a] (minus to f[b]) in list order.
     Returns (energy [energy], virial W (3, 3) [energy], -1).  At r = 0 with r0 > 0 the
@@ -310,7 +311,7 @@ def _harmonic_bonds(x, L, rows, btype, k, r0, f):
     return e, W, -1
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def _fene_bonds(x, L, rows, btype, k, r_max, eps, sigma, f):
     """FENE (+ WCA) bonds: adds f_ab = [-k/(1 - r^2/R0^2) + 24 eps/r^2 (2 (s/r)^12 - (s/r)^6)] r_ab
     (WCA part for r^2 < 2^(1/3) s^2 only) in list order.  Returns (energy, virial W (3, 3), bad):
@@ -347,7 +348,7 @@ def _fene_bonds(x, L, rows, btype, k, r_max, eps, sigma, f):
     return e, W, -1
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def _harmonic_angles(x, L, rows, atype, k, theta0, f):
     """Harmonic angles (i, j, k), j the vertex: adds f_i = k (theta - theta0) (n^ x r_1)/r_1^2,
     f_k = k (theta - theta0) (r_2 x n^)/r_2^2, f_j = -(f_i + f_k), in list order; no force when

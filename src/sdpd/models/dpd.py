@@ -56,6 +56,7 @@ import numpy as np
 from ..physics.kernels import Kernel
 from ..physics.noise import NOISE_DISTRIBUTIONS, normal3
 from .base import PairModel
+from ..physics import FASTMATH
 
 __all__ = ["thermal_skin", "DPD", "DPDParameters", "PairWeight", "dpd_pair", "dpd_pair_table", "dpd_weight",
            "marsh_viscosity", "marsh_self_diffusion", "MAX_TYPES", "TUPLE_TYPES"]
@@ -166,7 +167,7 @@ class PairWeight(Kernel):
 
 
 # ----------------------------------------------------------------------------- pair force
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def dpd_thermostat(p, ka, w, dx, dy, dz, r, vx, vy, vz, key):
     """Dissipative and random pair forces of DPD with weight w = w^R, parameter-tuple slot ``ka``
     of the pair: -gamma w^2 (e.v) e and sqrt(2 gamma k_B T/dt) w xi e.  Returns (e, fd (3), fr (3))."""
@@ -195,7 +196,7 @@ def dpd_thermostat(p, ka, w, dx, dy, dz, r, vx, vy, vz, key):
     return ex, ey, ez, d_ * ex, d_ * ey, d_ * ez, r_ * ex, r_ * ey, r_ * ez
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def dpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Groot-Warren DPD pair force on i from j, up to three types, the pair parameters in the
     parameter tuple (contract: sdpd.models.base); fk = w^R(r)."""
@@ -213,7 +214,7 @@ def dpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return c * ex, c * ey, c * ez, fdx, fdy, fdz, frx, fry, frz
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def dpd_thermostat_table(gamma, sig, dist, w, dx, dy, dz, r, vx, vy, vz, key):
     """:func:`dpd_thermostat` with the pair's ``gamma`` and ``sig`` = sqrt(2 gamma k_B T/dt) given."""
     ir = 1.0 / r
@@ -227,7 +228,7 @@ def dpd_thermostat_table(gamma, sig, dist, w, dx, dy, dz, r, vx, vy, vz, key):
     return ex, ey, ez, d_ * ex, d_ * ey, d_ * ez, r_ * ex, r_ * ey, r_ * ez
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def dpd_pair_table(p, aux, tab, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Groot-Warren DPD pair force on i from j, any number of types: a_ij, gamma_ij, sigma_ij from
     row t_i * n_types + t_j of the pair table ``tab`` (types in aux[:, 0]); fk = w^R(r)."""

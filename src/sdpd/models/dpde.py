@@ -37,6 +37,7 @@ from ..physics.noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from ..fields import Field
 from .base import ThermalModel
 from .dpd import PairWeight, thermal_skin
+from ..physics import FASTMATH
 
 __all__ = ["EnergyConservingDPD", "dpde_pair"]
 
@@ -44,7 +45,7 @@ _A, _GAMMA, _KB, _KAPPA, _DT, _INVDT, _DIST, _NOISE_ON = range(8)
 _T, _INV_M = range(2)
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def dpde_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """DPDE pair force on i from j and the energy channels of ThermalSDPD (fk = w(r))."""
     w = fk

@@ -37,6 +37,7 @@ from ..physics.eos import EquationOfState
 from ..physics.kernels import Kernel
 from ..physics.noise import NOISE_DISTRIBUTIONS, normal3, subkey
 from .base import PairModel
+from ..physics import FASTMATH
 
 __all__ = ["IsothermalSDPD", "viscous_coefficients", "isothermal_pair"]
 
@@ -54,7 +55,7 @@ def viscous_coefficients(eta: float, zeta: float, dim: int):
     return a, b
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def projected_vector_noise(key, dist, sgn, has_z, ex, ey, ez, spar, sperp):
     """Construction (C) of docs/model.md: s_par (e.xi) e + s_perp (xi - (e.xi) e), xi the pair's
     three numbers with the lower id's sign (even in e, so antisymmetric only through ``sgn``);
@@ -68,7 +69,7 @@ def projected_vector_noise(key, dist, sgn, has_z, ex, ey, ez, spar, sperp):
     return t * ex + sperp * x0, t * ey + sperp * x1, t * ez + sperp * x2
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def isothermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Pair force of isothermal SDPD on i from j (contract: sdpd.engine.templates)."""
     c = (aux[i, 1] + aux[j, 1]) * fk

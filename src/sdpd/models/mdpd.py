@@ -39,6 +39,7 @@ import numpy as np
 
 from .dpd import (_CODE, _INV_RC, _NT, _TA, _TG, _TS, DPD, PairWeight, _check_scalar, _single_type_params,
                   dpd_thermostat, dpd_thermostat_table, dpd_weight)
+from ..physics import FASTMATH
 
 __all__ = ["ManyBodyDPD", "mdpd_pair", "mdpd_pair_table", "mdpd_density_shape", "mdpd_density_norm"]
 
@@ -57,7 +58,7 @@ def mdpd_density_norm(r_d: float, dim: int) -> float:
     return 15.0 / (2.0 * math.pi * r_d ** 3) if dim == 3 else 6.0 / (math.pi * r_d ** 2)
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def mdpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Many-body DPD pair force on i from j, up to three types, the pair parameters in the
     parameter tuple (contract: sdpd.models.base; layout: sdpd.models.dpd); fk = w_d(r)."""
@@ -76,7 +77,7 @@ def mdpd_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return c * ex, c * ey, c * ez, fdx, fdy, fdz, frx, fry, frz
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def mdpd_pair_table(p, aux, tab, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Many-body DPD pair force on i from j, any number of types: A_ij, gamma_ij, sigma_ij from
     row t_i * n_types + t_j of the pair table (types in aux[:, 1]); fk = w_d(r)."""

@@ -56,6 +56,7 @@ from ..physics.thermodynamics import FundamentalRelation
 from ..fields import Field
 from .base import ThermalModel
 from .isothermal import projected_vector_noise, viscous_coefficients
+from ..physics import FASTMATH
 
 __all__ = ["ThermalSDPD", "thermal_pair", "ThermalDomainError", "FORMS", "KB_MEASURES"]
 
@@ -74,7 +75,7 @@ class ThermalDomainError(SimulationError):
     """A particle left the domain of its fundamental relation (e.g. T <= 0)."""
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def thermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Forces on i from j and two scalar channels (docs/thermal.md).
 

@@ -31,6 +31,7 @@ import numba as nb
 import numpy as np
 
 from .isothermal import IsothermalSDPD, isothermal_pair
+from ..physics import FASTMATH
 
 __all__ = ["WallSDPD", "wall_pair", "curved_wall_pair"]
 
@@ -38,7 +39,7 @@ _BETA_MAX, _WALL_NOISE = 11, 12
 WALL_NOISE = {"fdt": 1.0, "none": 0.0}
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def wall_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Pair force with Morris walls on i from j (contract: sdpd.engine.templates)."""
     si = aux[i, 2]
@@ -60,7 +61,7 @@ def wall_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return w * cx, w * cy, w * cz, w * ex, w * ey, w * ez, wn * gx, wn * gy, wn * gz
 
 
-@nb.njit(cache=True, inline="always", fastmath=True)
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def curved_wall_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Pair force with Morris walls moving rigidly (rotation term) on i from j (contract:
     sdpd.engine.templates); fluid-fluid pairs: the plain isothermal force."""

@@ -13,6 +13,7 @@ import math
 
 import numba as nb
 import numpy as np
+from . import FASTMATH
 
 __all__ = ["EquationOfState", "TaitEOS", "LinearEOS", "IdealGasEOS", "CustomEOS"]
 
@@ -65,7 +66,7 @@ class EquationOfState:
         raise NotImplementedError
 
 
-@nb.njit(cache=True, parallel=True, fastmath=True)
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _tait_pressure(rho, rho0, gamma, B, pb, out):
     inv = 1.0 / rho0
     for i in nb.prange(rho.shape[0]):

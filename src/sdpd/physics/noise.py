@@ -1,4 +1,4 @@
-"""Counter-based pair random numbers (docs/model.md, Sec. 11.6).
+"""Counter-based pair random numbers (docs/model.md).
 
 A pair's random numbers are a pure function of ``(seed, step, min(id_i, id_j), max(id_i, id_j),
 stream)``: a splitmix64 finaliser applied to a combination of the keys.  Nothing is stored
