@@ -23,7 +23,7 @@ import numpy as np
 
 from .analysis.observables import density_stats, kinetic_temperature, pressure_tensor
 from .engine import PairEngine
-from .errors import SimulationError
+from .errors import OutputError, SimulationError
 from .forces.base import Force
 from .integrators.base import Integrator
 from .integrators.timestep import check_timestep
@@ -173,7 +173,14 @@ class Simulation:
 
     def _act(self, ops):
         for op in ops:
-            op.act(self)
+            try:
+                op.act(self)
+            except OSError as exc:
+                if isinstance(exc, OutputError):
+                    raise
+                name = getattr(exc, "filename", None) or getattr(op, "filename", None) or repr(op)
+                raise OutputError(f"step {self.step}: cannot write {name}: "
+                                  f"{exc.strerror or exc}") from None
         self._last_act = self.step
 
     def run(self, steps: int, progress=None):

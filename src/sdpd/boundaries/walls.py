@@ -36,6 +36,7 @@ Cylinders and spheres (channels, obstacles, rotating and translating) on the sam
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -240,15 +241,40 @@ class WallForceLogger:
         row = [sim.step, sim.time] + self._values(sim, f)
         self.rows.append(row)
         if self.filename is not None:
-            if self._file is None:
-                self._file = open(self.filename, "w")
-                cols = [f"{self.PREFIX}{c}_{name}" for name in self.names for c in "xyz"]
-                self._file.write("step,time," + ",".join(cols) + "\n")
-            self._file.write(",".join(repr(float(v)) if k else str(int(v)) for k, v in enumerate(row)) + "\n")
+            self._write_row(row)
             self._file.flush()
 
     def array(self) -> np.ndarray:
         return np.array(self.rows, dtype=float).reshape(-1, 2 + 3 * len(self.names))
+
+    def _write_row(self, row):
+        if self._file is None:
+            self._file = open(self.filename, "w")
+            cols = [f"{self.PREFIX}{c}_{name}" for name in self.names for c in "xyz"]
+            self._file.write("step,time," + ",".join(cols) + "\n")
+        self._file.write(",".join(repr(float(v)) if k else str(int(v)) for k, v in enumerate(row)) + "\n")
+
+    def saved_arrays(self) -> dict:
+        """The rows logged so far, (n_rows, 2 + 3 n_walls) (a checkpoint stores them)."""
+        return {"rows": self.array()}
+
+    def restore_arrays(self, arrays: dict, sim=None) -> None:
+        """Continue from :meth:`saved_arrays` (``sim`` unused): the rows are taken back and, with a ``filename``,
+        the file is rewritten with them, as the uninterrupted run wrote it (a float's repr is
+        exact), so later rows follow on."""
+        rows = np.asarray(arrays["rows"], dtype=np.float64)
+        if rows.ndim != 2 or rows.shape[1] != 2 + 3 * len(self.names):
+            raise ValueError(f"{type(self).__name__}: saved rows of shape {rows.shape} do not fit "
+                             f"{len(self.names)} walls")
+        self.close()
+        self.rows = [[int(r[0])] + [float(v) for v in r[1:]] for r in rows]
+        if self.filename is not None:
+            if self.rows:
+                for row in self.rows:
+                    self._write_row(row)
+                self._file.flush()
+            elif os.path.exists(self.filename):
+                os.remove(self.filename)
 
     def mean(self, start_step: int = 0):
         """(F_<wall 1>, F_<wall 2>, ...) (for a Channel: F_lo, F_hi): mean forces [force] over the

@@ -16,7 +16,7 @@ def add_parser(sub):
         "resolution", help="rerun a flow case at several spacings and report the convergence order",
         description="Rerun a flow case (one with [walls] or [flow] and [profile] bins > 0) at "
                     "spacings Delta/F for each refinement factor F, at fixed physical size and fixed "
-                    "rc/Delta (review Sec. 8, Eq. 19), with dt at the same fraction of the Sec. 11.1 "
+                    "rc/Delta (review Sec. 8, Eq. 19), with dt at the same fraction of the time-step "
                     "limits and the same physical run time.  Prints the relative L2 error of the "
                     "time-averaged velocity profile against the analytic one at each spacing and the "
                     "observed order p = log(e_k/e_k+1)/log(Delta_k/Delta_k+1).",

@@ -35,16 +35,19 @@ def add_parser(sub):
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override any case key, e.g. --set model.kT=0.02 (repeatable)")
     r.add_argument("--overwrite", action="store_true",
-                   help="replace the outputs of an earlier run in the output folder")
+                   help="replace the outputs of an earlier run (another run's, with --restart) in "
+                        "the output folder")
     r.add_argument("--dry-run", action="store_true",
                    help="validate the case, build the simulation, print the resolved case; do not run")
     r.add_argument("--no-progress", action="store_true",
                    help="no progress bar; print status lines instead")
     r.add_argument("--quiet", "-q", action="store_true", help="print only errors and the final summary")
     r.add_argument("--restart", metavar="CHECKPOINT",
-                   help="continue the run saved in CHECKPOINT (e.g. OUT/checkpoint.h5) bit-identically, "
-                        "into the same output folder (trajectories and thermo.csv are appended to); "
-                        "runs to integrator.steps in total, or to --steps N")
+                   help="continue the run saved in CHECKPOINT (e.g. OUT/checkpoint.h5) bit-identically; "
+                        "the output folder's files are continued when it holds that run (run.json "
+                        "names it), a folder without outputs gets new files, another run's folder "
+                        "is refused unless --overwrite; runs to integrator.steps in total, or to "
+                        "--steps N")
     r.add_argument("--checkpoint-period", type=int, metavar="N",
                    help="write OUT/checkpoint.h5 every N steps (output.checkpoint_period); 0 = only "
                         "at the end and on SIGINT/SIGTERM")
@@ -58,11 +61,10 @@ def _restart_case(args):
     if not os.path.isfile(path):
         raise UserError(f"--restart {path}: no such checkpoint file")
     changed = [flag for flag, v in (("CASE", args.case), ("--seed", args.seed), ("--dt", args.dt),
-                                    ("--set", args.set), ("--overwrite", args.overwrite),
-                                    ("--dry-run", args.dry_run)) if v]
+                                    ("--set", args.set), ("--dry-run", args.dry_run)) if v]
     if changed:
         raise UserError(f"--restart continues the saved run unchanged; it cannot be combined with "
-                        f"{', '.join(changed)} (allowed: --steps, --threads, --out, "
+                        f"{', '.join(changed)} (allowed: --steps, --threads, --out, --overwrite, "
                         f"--checkpoint-period, --no-progress, --quiet)")
     try:
         info = read_checkpoint_info(path)

@@ -21,7 +21,8 @@ OUTPUTS = {
                       "log/particles/id, log/particles/density, log/sdpd/<thermo>)",
     "final_state.npz": "exact final state (float64, sorted by id; sdpd.io.read_state)",
     "final_state.gsd": "the final state as a one-frame double-precision GSD file",
-    "run.json": "performance and summary: N, steps, wall time, steps/s, us per particle-step, "
+    "run.json": "the run id and status (written at the start, status running, and at the end); "
+                "performance and summary: N, steps, wall time, steps/s, us per particle-step, "
                 "final thermo, mean kT over the second half",
     "run.log": "human-readable log: resolved parameters, derived quantities, progress, "
                "checkpoints, restarts, errors",

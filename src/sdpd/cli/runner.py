@@ -13,7 +13,10 @@ import time
 from .._version import __version__
 from ..config import case_to_toml
 from .common import check_out, prepare_out, set_threads
+from .flow_outputs import (finish_flow_operations, flow_checkpoint_extras, flow_operations,
+                           restore_flow_operations)
 from .progress import Progress, StopRun, install_signals, restore_signals
+from .run_folder import RUN_JSON, check_writable, new_run_id, restart_appends, write_json
 
 __all__ = ["run_case", "CHECKPOINT"]
 
@@ -59,55 +62,72 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     """Run a resolved case, writing the output folder ``out``; returns the run summary dict.
 
     ``progress``: "bar" (tqdm), "lines" (status lines) or "none".  ``restart``: a checkpoint
-    file to continue from (the outputs in ``out`` are appended to); ``checkpoint_period``
-    overrides ``output.checkpoint_period``.
+    file to continue from: the files in ``out`` are continued when ``out`` holds the
+    checkpoint's run, a folder without outputs gets new ones, and another run's folder is
+    refused unless ``overwrite`` (:mod:`sdpd.cli.run_folder`); ``checkpoint_period`` overrides
+    ``output.checkpoint_period``.  A write that fails during the run (a full disk, a lost
+    permission) stops it: run.json says so, the last good checkpoint stays, and
+    :class:`SimulationError` names the file and the cause.
     """
     from ..config import build_guards, build_simulation
+    from ..errors import OutputError
     from ..guards import GuardError
     from ..io import RunLog, save_checkpoint, write_state
+    from ..io.checkpoint import CheckpointError, CheckpointWriteError, read_checkpoint_extras, read_checkpoint_info
     from ..simulation import SimulationError
 
     if restart is None:
         check_out(out, overwrite)
+        run_id, append = new_run_id(), False
+    else:
+        run_id = read_checkpoint_info(restart)["meta"].get("run_id")
+        append = restart_appends(out, run_id, overwrite)
+    appended = ["thermo.csv", "trajectory.gsd", "trajectory.h5", "particles.pvd", "run.log",
+                "wall_forces.csv", "wall_torques.csv", RUN_JSON] if append else []
+    check_writable(out, appended)
     case = json.loads(json.dumps(case))
     case["output"]["dir"] = out
     threads = set_threads(case["threads"])
     t0 = time.perf_counter()
     say("building the simulation (compiles the pair passes on first use; cached afterwards) ...")
+    extras = {}
     if restart is None:
         sim = build_simulation(case)
     else:
         sim = _load_restart(case, restart)
+        extras = read_checkpoint_extras(restart)  # before a fresh folder's old files go
         import glob
         folder = os.path.dirname(os.path.abspath(restart))
         for stale in glob.glob(os.path.join(glob.escape(folder), f".{os.path.basename(restart)}.tmp-*")):
             os.remove(stale)  # a checkpoint write killed before its rename
     t_build = time.perf_counter() - t0
-    if restart is None:
-        prepare_out(out, overwrite)
-        header = (f"resolved by sdpd {__version__}; repeat with: sdpd run "
-                  f"{os.path.join(out, 'case.toml')} --out OTHER_DIR\n{case.get('title', '')}")
-        with open(os.path.join(out, "case.toml"), "w") as f:
-            f.write(case_to_toml(case, header=header))
-    os.makedirs(out, exist_ok=True)
-    log = RunLog(os.path.join(out, "run.log"), mode="a" if restart else "w")
+    if not append:
+        prepare_out(out, overwrite or restart is not None)
+    header = (f"resolved by sdpd {__version__}; repeat with: sdpd run "
+              f"{os.path.join(out, 'case.toml')} --out OTHER_DIR\n{case.get('title', '')}")
+    with open(os.path.join(out, "case.toml"), "w") as f:  # on a restart too (its total may differ)
+        f.write(case_to_toml(case, header=header))
     st = sim.state
     case_start = sim.step
+    started = {"sdpd_version": __version__, "run_id": run_id, "status": "running", "command": sys.argv,
+               "N": st.N, "dimension": st.dim, "first_step": case_start}
+    write_json(os.path.join(out, RUN_JSON), started)
+    log = RunLog(os.path.join(out, "run.log"), mode="a" if append else "w")
     nl = sim.engine.nlist
     lim = sim.timestep_limits()
     if restart is None:
-        log.event(f"sdpd {__version__}: new run of {source}; command: {' '.join(sys.argv)}")
+        log.event(f"sdpd {__version__}: new run {run_id} of {source}; command: {' '.join(sys.argv)}")
     else:
         log.event(f"sdpd {__version__}: restart from {restart} at step {sim.step} (time "
-                  f"{sim.time:g}); command: {' '.join(sys.argv)}")
+                  f"{sim.time:g}) of run {run_id}; command: {' '.join(sys.argv)}")
     _log_parameters(log, sim, case, source, lim, threads)
     say(f"{st.N} particles in {st.dim}D, box {' x '.join(f'{x:g}' for x in st.box.lengths)}, "
         f"{2 * nl.n_pairs / st.N:.1f} neighbours per particle within rc + skin; built in {t_build:.1f} s")
     say(f"dt = {sim.integrator.dt:g} (limits, docs/model.md: acoustic {lim['acoustic']:.3g}, viscous "
         f"{lim['viscous']:.3g}, force {lim['force']:.3g}); {threads} thread(s); output -> {out}/")
 
-    thermo, writers = _operations(case, out, append=restart is not None)
-    if restart is not None:  # drop what the files hold past the checkpoint, then append
+    thermo, writers = _operations(case, out, append=append)
+    if append:  # drop what the files hold past the checkpoint, then append
         for op in ([thermo] if thermo else []) + writers:
             type(op).truncate_after(op.filename, sim.step)
     ops = ([thermo] if thermo else []) + writers
@@ -120,19 +140,21 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
         print(f"sdpd: warning: {text}", file=sys.stderr, flush=True)
 
     sim.guards = build_guards(case, last_frame=os.path.join(out, "last_frame.gsd"), report=pairing_report)
-    flow_ops = _flow_operations(case, sim, out, restart is not None)
+    flow_ops = flow_operations(case, sim, out)
+    if restart is not None:
+        restore_flow_operations(flow_ops, extras, sim)
     flow_summary = {}
 
     total = case["integrator"]["steps"]
     steps = max(0, total - sim.step)
     period = case["output"]["checkpoint_period"] if checkpoint_period is None else checkpoint_period
     ckpt_path = os.path.join(out, CHECKPOINT)
-    meta = {"case": case, "source": str(source)}
+    meta = {"case": case, "source": str(source), "run_id": run_id}
 
     def checkpoint(sim_):
         if sim_.guards is not None:  # the pair checks too: no checkpoint of a rejected state
             sim_.guards.check_pairs(sim_)
-        save_checkpoint(sim_, ckpt_path, meta=meta)
+        save_checkpoint(sim_, ckpt_path, meta=meta, extras=flow_checkpoint_extras(flow_ops))
         log.event(f"checkpoint at step {sim_.step} -> {ckpt_path}")
 
     prog = Progress(sim, steps, thermo, progress, checkpoint=checkpoint if period else None,
@@ -147,39 +169,48 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
         status = "interrupted"  # at the end of a step: the state is consistent
     except KeyboardInterrupt:
         status = "aborted"  # second Ctrl-C, possibly mid-step: no final state
-    except GuardError as exc:
+    except (GuardError, SimulationError) as exc:
         status, error = "unstable", str(exc)
-    except SimulationError as exc:
-        status, error = "unstable", str(exc)
+    except (OutputError, CheckpointWriteError) as exc:  # a full disk, a lost permission
+        status, error = "failed", str(exc)
     finally:
         restore_signals(previous)
         prog.close()
         for op in ops:
-            op.close()
-        flow_summary = _finish_flow_operations(case, sim, out, flow_ops, log, say)
-        _write_temperature_profile(case, sim, out, log, say)
+            try:
+                op.close()
+            except OSError as exc:
+                status, error = "failed", error or f"cannot write {op.filename}: {exc.strerror or exc}"
+        try:
+            flow_summary = finish_flow_operations(case, sim, out, flow_ops, log, say)
+            _write_temperature_profile(case, sim, out, log, say)
+        except OSError as exc:
+            status, error = "failed", error or f"cannot write a profile in {out}: {exc.strerror or exc}"
     wall = time.perf_counter() - t1
     done = sim.step - case_start
     if status in ("completed", "interrupted"):
-        from ..io.checkpoint import CheckpointError
         try:
             checkpoint(sim)
+        except CheckpointWriteError as exc:
+            status, error = "failed", str(exc)
         except CheckpointError as exc:  # e.g. a model or body force without to_dict()
             log.event(f"no checkpoint written: {exc}")
         except GuardError as exc:
             status, error = "unstable", str(exc)
-    if status in ("completed", "interrupted"):
-        if case["output"]["final_state"]:
+    if status in ("completed", "interrupted") and case["output"]["final_state"]:
+        try:
             write_state(os.path.join(out, "final_state.npz"), sim)
             write_state(os.path.join(out, "final_state.gsd"), sim)
-    summary = {
-        "sdpd_version": __version__, "python": platform.python_version(), "status": status,
-        "command": sys.argv, "threads": threads, "N": st.N, "dimension": st.dim,
-        "steps": done, "first_step": case_start, "last_step": sim.step,
+        except OSError as exc:
+            status, error = "failed", f"cannot write the final state in {out}: {exc.strerror or exc}"
+    summary = dict(started)
+    summary.update({
+        "python": platform.python_version(), "status": status, "threads": threads,
+        "steps": done, "last_step": sim.step,
         "build_seconds": t_build, "run_seconds": wall,
         "steps_per_second": done / wall if wall > 0 else None,
         "us_per_particle_step": 1e6 * wall / (done * st.N) if done else None,
-    }
+    })
     if prog.signal_name:
         summary["signal"] = prog.signal_name
     if sim.guards is not None and sim.guards.pairing is not None:
@@ -191,20 +222,23 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     if restart is not None:
         summary["restarted_from"] = os.fspath(restart)
     summary.update(flow_summary)
-    if status != "unstable":
+    if status not in ("unstable", "failed"):
         summary["final_thermo"] = _final_thermo(sim, thermo)
-    if thermo is not None and thermo.rows:
+    if thermo is not None and thermo.rows and status != "failed":
         summary["mean_kT_second_half"] = _mean_second_half(os.path.join(out, "thermo.csv"), "kT")
     if error:
         summary["error"] = error
         log.event(f"stopped: {error}")
         if os.path.exists(ckpt_path):
-            log.event(f"the last good checkpoint is {ckpt_path}; the offending state is in "
-                      f"{os.path.join(out, 'last_frame.gsd')}")
+            what = ("" if status == "failed" else f"; the offending state is in "
+                    f"{os.path.join(out, 'last_frame.gsd')}")
+            log.event(f"the last good checkpoint is {ckpt_path}{what}")
     log.event(f"{status}: {done} steps in {wall:.1f} s" + (f" ({prog.signal_name})" if prog.signal_name else ""))
-    log.close()
-    with open(os.path.join(out, "run.json"), "w") as f:
-        json.dump(summary, f, indent=2)
+    try:
+        log.close()
+        write_json(os.path.join(out, RUN_JSON), summary)
+    except OSError as exc:
+        error = error or f"cannot write {os.path.join(out, RUN_JSON)}: {exc.strerror or exc}"
     if error:
         raise SimulationError(error)
     return summary
@@ -250,123 +284,6 @@ def _mean_second_half(path, column):
         rows = list(csv.DictReader(f))
     vals = [float(r[column]) for r in rows[len(rows) // 2:]]
     return sum(vals) / len(vals) if vals else None
-
-
-def _flow_operations(case, sim, out, restart):
-    """The profile, wall-force and (curved walls) wall-torque loggers of a case's [profile] /
-    [walls] tables."""
-    from ..config.curved import radial_profile_logger
-    from ..config.flows import profile_logger
-    from ..boundaries.curved import WallTorqueLogger
-    from ..boundaries.walls import WallForceLogger
-    ops = {"profile": None, "walls": None, "torques": None}
-    if restart or "profile" not in case:
-        return ops
-    curved = getattr(sim, "curved_walls", None)
-    prof = radial_profile_logger(case, sim) if curved is not None else profile_logger(case, sim)
-    if prof is not None:
-        sim.loggers.append(prof)
-        ops["profile"] = prof
-    ch = curved if curved is not None else getattr(sim, "channel", None)
-    period = case.get("walls", {}).get("force_period", 0)
-    if ch is not None and period > 0:
-        wf = WallForceLogger(ch, period=period, filename=os.path.join(out, "wall_forces.csv"))
-        sim.loggers.append(wf)
-        ops["walls"] = wf
-        if curved is not None:
-            tq = WallTorqueLogger(curved, period=period, filename=os.path.join(out, "wall_torques.csv"))
-            sim.loggers.append(tq)
-            ops["torques"] = tq
-    return ops
-
-
-def _mean_wall_loads(sim, ops, log):
-    """Mean force (and torque) of the fluid on each wall over the second half of the rows, for
-    run.log and run.json: {"wall_forces": {name: [F_x, F_y(, F_z)]}, "wall_torques": {name: T_z
-    (2D) or [T_x, T_y, T_z]}, "wall_loads_from_step": first step averaged}."""
-    wf, tq = ops["walls"], ops["torques"]
-    if wf is None or not wf.rows:
-        return {}
-    D = sim.state.dim
-    start = wf.rows[len(wf.rows) // 2][0]
-    forces = {name: [float(c) for c in F[:D]] for name, F in zip(wf.names, wf.mean(start_step=start))}
-    out = {"wall_forces": forces, "wall_loads_from_step": int(start)}
-    area = getattr(wf.channel, "area", None)
-    parts = []
-    for name, F in forces.items():
-        text = f"{name} (" + ", ".join(f"{c:.6g}" for c in F) + ")"
-        if area:
-            text += f", F_x per wall area {F[0] / area:.6g}"
-        parts.append(text)
-    log.event(f"mean force of the fluid on each wall over steps >= {start}: " + "; ".join(parts))
-    if tq is not None and tq.rows:
-        torques = {name: (float(T[2]) if D == 2 else [float(c) for c in T])
-                   for name, T in zip(tq.names, tq.mean(start_step=start))}
-        out["wall_torques"] = torques
-        log.event("mean torque of the fluid on each wall about its centre" + (" (z)" if D == 2 else "")
-                  + ": " + "; ".join(f"{name} {T:.6g}" if D == 2 else f"{name} {T}"
-                                     for name, T in torques.items()))
-    return out
-
-
-def _finish_flow_operations(case, sim, out, ops, log, say):
-    """Write profile.csv (radial_profile.csv with curved walls), close wall_forces.csv and
-    wall_torques.csv; log each wall's mean force and torque.  Returns the run.json entries."""
-    from ..config.flows import write_profile
-    wf, prof = ops["walls"], ops["profile"]
-    summary = {}
-    for op in (wf, ops["torques"]):
-        if op is not None:
-            op.close()
-    summary.update(_mean_wall_loads(sim, ops, log))
-    if prof is not None and getattr(sim, "curved_walls", None) is not None:
-        summary.update(_finish_radial_profile(case, sim, out, prof, log, say))
-    elif prof is not None:
-        path = os.path.join(out, "profile.csv")
-        try:
-            res = write_profile(case, sim, prof, path)
-        except ValueError as exc:
-            log.event(f"profile.csv not written: {exc}")
-            return summary
-        if res is None:
-            log.event("profile.csv not written: fewer than 2 profile samples")
-            say("profile.csv not written: fewer than 2 profile samples (run longer, or lower "
-                "profile.period / profile.start_fraction)")
-        else:
-            import numpy as np
-            from ..analysis.resolution import relative_l2
-            line = f"profile.csv: mean peculiar kT {float(np.nanmean(res['kT'])):.5g}"
-            if "vx_exact" in res:
-                summary["profile_l2"] = relative_l2(res["vx"], res["vx_exact"])
-                line += (f"; velocity profile within {100 * summary['profile_l2']:.3g}% "
-                         f"(relative L2) of the analytic one")
-            log.event(f"profile of {prof.n_samples} samples -> {path}; {line}")
-            say(line)
-    return summary
-
-
-def _finish_radial_profile(case, sim, out, prof, log, say):
-    """radial_profile.csv of a curved-wall case; returns {"profile_l2": ...} when the walls have
-    the Taylor-Couette solution."""
-    from ..config.curved import write_radial_profile
-    path = os.path.join(out, "radial_profile.csv")
-    try:
-        res = write_radial_profile(case, sim, prof, path)
-    except ValueError as exc:
-        log.event(f"radial_profile.csv not written: {exc}")
-        return {}
-    if res is None:
-        log.event("radial_profile.csv not written: fewer than 2 profile samples")
-        say("radial_profile.csv not written: fewer than 2 profile samples (run longer, or lower "
-            "profile.period / profile.start_fraction)")
-        return {}
-    line = f"radial_profile.csv: {prof.bins} rings over r = {prof.lo:g} .. {prof.hi:g}"
-    if res["l2"] is not None:
-        line += (f"; u_theta within {100 * res['l2']:.3g}% (relative L2) of the Taylor-Couette "
-                 f"profile A r + B/r")
-    log.event(f"radial profile of {prof.n_samples} samples -> {path}; {line}")
-    say(line)
-    return {} if res["l2"] is None else {"profile_l2": res["l2"]}
 
 
 def _write_temperature_profile(case, sim, out, log, say):

@@ -96,7 +96,7 @@ SCHEMA = {
         "lam": Key("float", 0.5, "Groot-Warren lambda (0.5 = velocity Verlet; docs/model.md)",
                    minimum=0, maximum=1),
         "steps": Key("int", 1000, "number of time steps", minimum=0),
-        "dt_policy": Key("str", "refuse", "when dt exceeds the Sec. 11.1 limits",
+        "dt_policy": Key("str", "refuse", "when dt exceeds the time-step limits of docs/model.md",
                          choices=("refuse", "warn", "ignore")),
     },
     "neighbors": {

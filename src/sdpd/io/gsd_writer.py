@@ -148,10 +148,15 @@ class GSDWriter(FileOperation):
                 return
             tmp = f"{filename}.tmp-{os.getpid()}"
             double = traj[0].particles.position.dtype == np.float64
-            with _open(tmp, "w", "double" if double else "single") as out:
-                for k, s in enumerate(steps):
-                    if s <= step:
-                        out.append(traj[k])
+            try:
+                with _open(tmp, "w", "double" if double else "single") as out:
+                    for k, s in enumerate(steps):
+                        if s <= step:
+                            out.append(traj[k])
+            except BaseException:  # a full disk: no temporary file left behind
+                if os.path.exists(tmp):
+                    os.remove(tmp)
+                raise
         os.replace(tmp, filename)
 
     def act(self, sim):

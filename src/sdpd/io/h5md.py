@@ -18,11 +18,25 @@ Layout of the written file (particle group ``all``; D = dimension)::
 Every time-dependent element has its own ``step``/``time`` datasets, extendible along T, so a
 restart appends (``mode="a"``) after dropping the entries past the checkpoint's step
 (:meth:`H5MDWriter.truncate_after`).  The file is flushed after every frame.
+
+A full disk: the HDF5 library cannot close a file after one of its writes failed (the
+process then crashes in the library when the file object is released).  So before each frame
+the writer checks that the folder's free space and the process's file-size limit leave room
+for twice the frame, and otherwise raises ``OSError`` (ENOSPC or EFBIG) without touching the
+file, which then closes cleanly and holds every earlier frame.  If a write fails all the same
+(another process filled the disk in between), the file's objects are kept alive and the
+process ends with ``os._exit(1)`` at interpreter exit, after the normal output is flushed,
+instead of crashing (the library still prints its complaints about the released objects); the
+frames written before stay readable up to the last flush.
 """
 from __future__ import annotations
 
+import atexit
+import errno
 import json
 import os
+import resource
+import sys
 
 import numpy as np
 
@@ -31,6 +45,42 @@ from .base import FileOperation, available_fields, check_period, particle_field,
 __all__ = ["H5MDWriter"]
 
 _VECTORS = ("position", "velocity", "image")
+_FRAME_OVERHEAD = 4096  # bytes of HDF5 chunk and B-tree records per element and frame (generous)
+_MARGIN = 1 << 20
+_failed_files: list = []  # h5py objects of files whose write failed: never released (module docstring)
+
+
+def _end_without_hdf5_teardown():
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(1)
+
+
+def _after_failed_write():
+    """Once: end the process without the library's teardown at exit (module docstring)."""
+    if not _failed_files:
+        atexit.register(_end_without_hdf5_teardown)
+
+
+def room_for(filename, nbytes):
+    """None if the folder of ``filename`` has room for ``nbytes`` more (twice that, plus 1 MiB of
+    free space on its file system; twice that within the process's file-size limit); otherwise
+    an ``OSError`` (ENOSPC or EFBIG) naming the file, to raise before writing."""
+    need = 2 * nbytes + _MARGIN
+    folder = os.path.dirname(os.path.abspath(filename))
+    try:
+        sv = os.statvfs(folder)
+        free = sv.f_bavail * sv.f_frsize
+    except OSError:
+        free = None
+    if free is not None and free < need:
+        return OSError(errno.ENOSPC, f"No space left on device ({free} bytes free, a frame needs "
+                                     f"about {nbytes})", filename)
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    size = os.path.getsize(filename) if os.path.exists(filename) else 0
+    if limit != resource.RLIM_INFINITY and size + 2 * nbytes + _FRAME_OVERHEAD > limit:
+        return OSError(errno.EFBIG, f"File too large (the file-size limit is {limit} bytes)", filename)
+    return None
 
 
 class H5MDWriter(FileOperation):
@@ -111,33 +161,43 @@ class H5MDWriter(FileOperation):
 
     def act(self, sim):
         import h5py
-        if self._file is None:
-            self._file = h5py.File(self.filename, self.mode)
-            self._create(self._file, sim)
-        f, st = self._file, sim.state
-        D, N = st.dim, st.N
+        st = sim.state
+        D = st.dim
         order = st.sorted_by_id()
         names = available_fields(sim) if self.fields is None else list(self.fields)
         for must in ("id", "position"):
             if must not in names:
                 names.insert(0, must)
-        parts = f["particles/all"]
-        step, t = int(sim.step), float(sim.time)
+        values = {}
         for name in names:
             value = particle_field(sim, name, order)
-            h5name = "species" if name == "type" else name
-            if name in _VECTORS:
-                value = value[:, :D]
-            g = self._element(parts, h5name, value.shape, value.dtype)
-            self._append(g, step, t, value)
-        if self.thermo:
-            obs = f.require_group("observables")
-            for key, value in sim.thermo().items():
-                if key == "step":
-                    continue
-                g = self._element(obs, key, (), np.float64)
-                self._append(g, step, t, float(value))
-        f.flush()
+            values["species" if name == "type" else name] = value[:, :D] if name in _VECTORS else value
+        thermo = {k: float(v) for k, v in sim.thermo().items() if k != "step"} if self.thermo else {}
+        nbytes = sum(v.nbytes for v in values.values()) + (len(values) + len(thermo)) * _FRAME_OVERHEAD
+        full = room_for(self.filename, nbytes)
+        if full is not None:
+            raise full
+        step, t = int(sim.step), float(sim.time)
+        try:
+            if self._file is None:
+                self._file = h5py.File(self.filename, self.mode)
+                self._create(self._file, sim)
+            f = self._file
+            parts = f["particles/all"]
+            for h5name, value in values.items():
+                self._append(self._element(parts, h5name, value.shape, value.dtype), step, t, value)
+            if thermo:
+                obs = f.require_group("observables")
+                for key, value in thermo.items():
+                    self._append(self._element(obs, key, (), np.float64), step, t, value)
+            f.flush()
+        except (RuntimeError, OSError) as exc:  # a failed HDF5 write: see the module docstring
+            if self._file is not None:
+                _after_failed_write()
+                _failed_files.append(self._file)
+                self._file = None
+            raise OSError(getattr(exc, "errno", None) or errno.EIO, str(exc).split("\n")[0],
+                          self.filename) from None
         self.frames += 1
 
     @classmethod

@@ -33,8 +33,8 @@ Pair part (Irving & Kirkwood 1950, segment convention; :mod:`sdpd.engine.slab_vi
 pair's r_ij^a f_ij^b is shared among the slabs in proportion to the length of the segment r_j
 -> r_i inside each slab, which makes the slab stress the slab average of the method-of-planes
 stress (Todd, Evans & Daivis 1995).  The forces are the model's own pair forces of the step's
-force evaluation (at v~, with the step's noise, as the virial of ``Simulation.thermo``; spec
-Sec. 11.2), shared by the engine's slab-virial pass (:meth:`sdpd.engine.PairEngine.request_slab_virial`),
+force evaluation (at v~, with the step's noise, as the virial of ``Simulation.thermo``;
+docs/walls-and-flows.md), shared by the engine's slab-virial pass (:meth:`sdpd.engine.PairEngine.request_slab_virial`),
 so the slab sums W_k add up to the box virial when the slabs tile the box.  Every pair counts,
 whatever the ``types`` selection (fluid-wall pairs of a channel included, for the part of their
 segment inside [lo, hi)); the kinetic part and the other columns use the selected types only.
@@ -162,6 +162,36 @@ class ProfileLogger:
     @property
     def n_samples(self) -> int:
         return len(self._samples)
+
+    def saved_arrays(self) -> dict:
+        """Everything the logger has accumulated, as arrays (a checkpoint stores them, so that a
+        restarted run's profile equals the uninterrupted run's): the sample steps, the samples
+        (n_samples, bins, columns), the start step, and the geometry of the last sample."""
+        geo = [np.nan if v is None else float(v) for v in (self._dim, getattr(self, "_box_edge", None),
+                                                           self._slab_volume)]
+        return {"steps": np.asarray(self.steps, dtype=np.int64),
+                "samples": np.asarray(self._samples, dtype=np.float64).reshape(-1, self.bins, self._ncol),
+                "start_step": np.array([self.start_step], dtype=np.int64),
+                "geometry": np.array(geo)}
+
+    def restore_arrays(self, arrays: dict, sim=None) -> None:
+        """Continue from :meth:`saved_arrays` (of a logger with the same bins, columns and range).
+        With ``sim`` and samples of the pair stress, the slab-virial request that the first
+        sample made is renewed on ``sim``'s engine, so that the next samples come from their
+        steps' own force evaluations, as they did before the checkpoint."""
+        samples = np.asarray(arrays["samples"], dtype=np.float64)
+        if samples.ndim != 3 or samples.shape[1:] != (self.bins, self._ncol):
+            raise ValueError(f"ProfileLogger: saved samples of shape {samples.shape[1:]} do not fit "
+                             f"{self.bins} bins x {self._ncol} columns")
+        self.steps = [int(s) for s in arrays["steps"]]
+        self._samples = list(samples.copy())
+        self.start_step = int(arrays["start_step"][0])
+        dim, edge, vol = (float(v) for v in arrays["geometry"])
+        if not math.isnan(dim):
+            self._dim, self._box_edge, self._slab_volume = int(dim), edge, vol
+        if sim is not None and self.pair_stress and self.steps:
+            lo, hi = self._range(sim.state.box)
+            sim.engine.request_slab_virial(self.axis, float(lo), float(hi), self.bins)
 
     def _blocks(self, start_step, n_blocks):
         keep = [s for st, s in zip(self.steps, self._samples) if st >= start_step]

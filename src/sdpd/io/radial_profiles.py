@@ -72,6 +72,23 @@ class RadialProfileLogger:
     def n_samples(self) -> int:
         return len(self._samples)
 
+    def saved_arrays(self) -> dict:
+        """The sample steps, the samples (n_samples, bins, 5) and the start step, as arrays (a
+        checkpoint stores them, so that a restarted run's profile equals the uninterrupted one)."""
+        return {"steps": np.asarray(self.steps, dtype=np.int64),
+                "samples": np.asarray(self._samples, dtype=np.float64).reshape(-1, self.bins, 5),
+                "start_step": np.array([self.start_step], dtype=np.int64)}
+
+    def restore_arrays(self, arrays: dict, sim=None) -> None:
+        """Continue from :meth:`saved_arrays` (of a logger with the same rings; ``sim`` unused)."""
+        samples = np.asarray(arrays["samples"], dtype=np.float64)
+        if samples.ndim != 3 or samples.shape[1:] != (self.bins, 5):
+            raise ValueError(f"RadialProfileLogger: saved samples of shape {samples.shape[1:]} do not "
+                             f"fit {self.bins} rings")
+        self.steps = [int(s) for s in arrays["steps"]]
+        self._samples = list(samples.copy())
+        self.start_step = int(arrays["start_step"][0])
+
     def edges(self) -> np.ndarray:
         return np.linspace(self.lo, self.hi, self.bins + 1)
 
