@@ -187,3 +187,22 @@ def test_symlink_as_file_refused(tmp_path):
     os.symlink(planted, generated_path(src))
     with pytest.raises(CacheError, match="not a regular file"):
         load_generated(src)
+
+
+def test_cli_refuses_a_shared_cache_with_one_line(tmp_path):
+    """Through the command line: a cache folder writable by others is exit 2 and one
+    ``sdpd: error:`` line naming it, before anything runs."""
+    import shutil
+    import subprocess
+    cache = tmp_path / "cache"
+    (cache / "generated").mkdir(parents=True)
+    (cache / "generated").chmod(0o777)
+    exe = shutil.which("sdpd")
+    cmd = ([exe] if exe else [sys.executable, "-m", "sdpd.cli"]) + [
+        "run", "smoke", "--out", str(tmp_path / "out"), "--steps", "1", "-q"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, SDPD_CACHE_DIR=str(cache)))
+    assert p.returncode == 2, p.stderr[-2000:]
+    assert "Traceback" not in p.stderr
+    errs = [line for line in p.stderr.splitlines() if line.startswith("sdpd: error:")]
+    assert len(errs) == 1 and str(cache / "generated") in errs[0], p.stderr
