@@ -1,13 +1,14 @@
 """Final states of the reference runs (``tests/reference_runs.py``) are the recorded ones, bit for bit.
 
-The digests were recorded before the house was rebuilt (composable forces, per-particle fields,
-templated passes, the subpackage layout); the rebuild must not change a single bit of them.
-fastmath code may round differently on another CPU (vector width, FMA), so the digest is
-compared only on the CPU that recorded it; elsewhere every float array is compared with the
-recorded one to a relative 1e-9 (30 steps of a chaotic system amplify a last-bit difference to
-far less), so the test still fails on any real change of the physics.  A run may have more than
-one recorded digest where numba's compiled and cached forms of a pass differ in the last bit
-(the file's "note" says which and why).
+A change of the code that is not meant to change the results must not change a single bit of
+them.  The compiled loops allow no reassociation and no fused multiply-adds
+(``sdpd.physics.FASTMATH``), so a pass compiled in the running process and one loaded from
+numba's cache agree (the digests were recorded with empty caches and are checked with warm
+ones).  Another CPU or another numba/LLVM may still vectorise or call its maths library
+differently, so the digest is compared only on the CPU that recorded it; elsewhere every float
+array is compared with the recorded one to a relative 1e-9 (30 steps of a chaotic system
+amplify a last-bit difference to far less), so the test still fails on any real change of the
+physics.  A run may list more than one accepted digest (the file's "note" says why).
 """
 import json
 
