@@ -126,7 +126,7 @@ def test_checkpoint_is_self_describing_hdf5_without_pickle(tmp_path):
     sim = isothermal_sim().run(3)
     path = save_checkpoint(sim, tmp_path / "ck.h5", meta={"note": "hello"})
     info = read_checkpoint_info(path)
-    assert info["format"] == "sdpd-checkpoint" and info["format_version"] == 1
+    assert info["format"] == "sdpd-checkpoint" and info["format_version"] == 2
     assert info["step"] == 3 and info["seed"] == 11 and info["sdpd_version"] == sdpd.__version__
     assert info["model"]["type"] == "isothermal_sdpd" and info["model"]["kT"] == 0.5
     assert info["integrator"] == {"type": "velocity_verlet", "dt": 0.01, "lam": 0.65}

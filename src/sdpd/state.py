@@ -16,9 +16,10 @@ import math
 import numba as nb
 import numpy as np
 
+from .errors import StateError
 from .topology import Topology
 
-__all__ = ["Box", "State", "gather", "all_finite"]
+__all__ = ["Box", "State", "gather", "all_finite", "validate_state"]
 
 
 @nb.njit(cache=True, parallel=True)
@@ -96,10 +97,22 @@ class Box:
         return float(np.prod(self.L[: self.dim]))
 
     def wrap(self, x):
-        """Wrap positions into [0, L); returns (wrapped, image shifts)."""
-        img = np.floor(x / self.L).astype(np.int32)
-        img[:, self.dim:] = 0
-        return x - img * self.L, img
+        """Wrap positions into [0, L); returns (wrapped, image shifts).  Exact at the edges, as
+        the integrators' wrap: a value that x - floor(x/L) L rounds to L (or to just below 0) is
+        moved by one more box length, so the result is always in [0, L)."""
+        x = np.asarray(x, dtype=np.float64)
+        s = np.floor(x / self.L)
+        s[:, self.dim:] = 0.0
+        y = x - s * self.L
+        hi = y >= self.L
+        if hi.any():
+            y = np.where(hi, y - self.L, y)
+            s = s + hi
+        lo = y < 0.0
+        if lo.any():
+            y = np.where(lo, y + self.L, y)
+            s = s - lo
+        return y, s.astype(np.int32)
 
     def minimum_image(self, dx):
         dx = np.array(dx, dtype=np.float64, copy=True)
@@ -131,34 +144,58 @@ class State:
         self.box = box
         x = np.array(x, dtype=np.float64)
         if x.ndim != 2 or x.shape[1] not in (box.dim, 3):
-            raise ValueError(f"State: positions must have shape (N, {box.dim}), got {x.shape}")
+            raise StateError(f"State: positions must have shape (N, {box.dim}), got {x.shape}")
         n = x.shape[0]
         if n < 2:
-            raise ValueError("State: need at least 2 particles")
+            raise StateError("State: need at least 2 particles")
         X = np.zeros((n, 3))
         X[:, : box.dim] = x[:, : box.dim]
-        if not np.all(np.isfinite(X)):
-            raise ValueError("State: positions contain non-finite values")
-        self.x, self.image = box.wrap(X)
         V = np.zeros((n, 3))
         if v is not None:
             v = np.asarray(v, dtype=np.float64)
-            if v.shape[0] != n:
-                raise ValueError(f"State: {v.shape[0]} velocities for {n} particles")
+            if v.ndim != 2 or v.shape[0] != n or v.shape[1] not in (box.dim, 3):
+                raise StateError(f"State: velocities must have shape ({n}, {box.dim}), got {v.shape}")
             V[:, : box.dim] = v[:, : box.dim]
-        self.v = V
-        self.mass = np.broadcast_to(np.asarray(mass, dtype=np.float64), (n,)).copy()
-        if np.any(~(self.mass > 0)):
-            raise ValueError("State: masses must be positive")
-        self.id = np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, dtype=np.int64).copy()
-        if self.id.shape != (n,) or np.unique(self.id).size != n or self.id.min() < 0:
-            raise ValueError("State: ids must be N distinct non-negative integers")
-        self.type = np.zeros(n, np.int32) if types is None else np.asarray(types, dtype=np.int32).copy()
+        mass = np.asarray(mass, dtype=np.float64)
+        if mass.shape not in ((), (n,)):
+            raise StateError(f"State: masses must be one value or shape ({n},), got {mass.shape}")
+        self.x, self.v, self.image = X, V, np.zeros((n, 3), np.int32)
+        self.mass = np.broadcast_to(mass, (n,)).copy()
+        self.id = np.arange(n, dtype=np.int64) if ids is None else np.array(ids, dtype=np.int64)
+        self.type = np.zeros(n, np.int32) if types is None else np.array(types, dtype=np.int32)
         self.type_names = tuple(type_names)
         self.extra: dict[str, np.ndarray] = {}
         self.field_specs: dict = {}
         self.topology = Topology()
         self._rows = None  # global id -> row, rebuilt lazily after a permutation
+        validate_state(self, wrapped=False)  # StateError (a ValueError) naming the particle
+        self.x, self.image = box.wrap(X)
+
+    @classmethod
+    def from_arrays(cls, box: Box, x, v, image, mass, ids, types, type_names=("A",), extra=None,
+                    source: str = "") -> "State":
+        """A State holding exactly these arrays, as a checkpoint or a state file stores them:
+        positions already wrapped into [0, L) (not wrapped again), (N, 3) vectors, the image
+        counts as given.  Checked with :func:`validate_state` (StateError naming ``source``)
+        before anything is converted to the State's dtypes."""
+        s = cls.__new__(cls)
+        s.box = box
+        s.x, s.v, s.image = np.asarray(x), np.asarray(v), np.asarray(image)
+        s.mass, s.id, s.type = np.asarray(mass), np.asarray(ids), np.asarray(types)
+        s.type_names = tuple(type_names)
+        s.extra = {k: np.asarray(a) for k, a in (extra or {}).items()}
+        s.field_specs = {}
+        s.topology = Topology()
+        s._rows = None
+        validate_state(s, source)
+        s.x = np.ascontiguousarray(s.x, dtype=np.float64).copy()
+        s.v = np.ascontiguousarray(s.v, dtype=np.float64).copy()
+        s.image = np.ascontiguousarray(s.image, dtype=np.int32).copy()
+        s.mass = np.ascontiguousarray(s.mass, dtype=np.float64).copy()
+        s.id = np.ascontiguousarray(s.id, dtype=np.int64).copy()
+        s.type = np.ascontiguousarray(s.type, dtype=np.int32).copy()
+        s.extra = {k: np.ascontiguousarray(a).copy() for k, a in s.extra.items()}
+        return s
 
     # ------------------------------------------------------------------ fields and ids
     def declare_field(self, field, values=None) -> None:
@@ -250,3 +287,101 @@ class State:
 
     def __repr__(self):
         return f"State(N={self.N}, dim={self.dim}, box={self.box})"
+
+
+# ----------------------------------------------------------------------------- validation
+def _fmt(a) -> str:
+    a = np.asarray(a)
+    if a.ndim == 0:
+        return f"{a.item():g}" if a.dtype.kind == "f" else str(a.item())
+    return "(" + ", ".join(_fmt(e) for e in a) + ")"
+
+
+def validate_state(state, source: str = "", *, wrapped: bool = True) -> None:
+    """Raise :class:`sdpd.errors.StateError` if ``state`` is not one a simulation may start from.
+
+    Checked, in this order, with vectorised numpy (O(N), ``np.unique`` for the ids): the shapes
+    and dtype kinds of x, v, image (N, 3), mass, id, type (N,) and of every ``extra`` field
+    (N rows); the ids (>= 0, distinct); finite positions, velocities, masses and float extra
+    fields; masses > 0; type indices in [0, len(type_names)); with ``wrapped`` (positions as
+    checkpoints and state files store them) every x in [0, L) along the box's axes and z = 0
+    in 2D.  The one-line message starts with ``source`` (a file name; "State" if empty) and
+    names the first bad particle by its global id, e.g.
+    ``checkpoint.h5: particle id 17 has mass -1 (masses must be > 0)``.
+    """
+    where = f"{source}: " if source else "State: "
+
+    def fail(msg):
+        raise StateError(where + msg)
+
+    x = np.asarray(state.x)
+    if x.ndim != 2 or x.shape[1] != 3:
+        fail(f"positions x have shape {x.shape}, expected (N, 3)")
+    n = x.shape[0]
+    kinds = {"x": "f", "v": "f", "image": "iu", "mass": "f", "id": "iu", "type": "iu"}
+    shapes = {"x": (n, 3), "v": (n, 3), "image": (n, 3), "mass": (n,), "id": (n,), "type": (n,)}
+    arrays = {}
+    for name, shape in shapes.items():
+        a = np.asarray(getattr(state, name))
+        if a.shape != shape:
+            fail(f"{name} has shape {a.shape}, expected {shape} for {n} particles")
+        if a.dtype.kind not in kinds[name]:
+            fail(f"{name} has dtype {a.dtype}, expected {'floats' if kinds[name] == 'f' else 'integers'}")
+        arrays[name] = a
+    for name, a in state.extra.items():
+        a = np.asarray(a)
+        if a.ndim < 1 or a.shape[0] != n:
+            fail(f"field {name!r} has shape {a.shape}, expected {n} rows")
+        if a.dtype.kind not in "fiub":
+            fail(f"field {name!r} has dtype {a.dtype}, expected numbers")
+    ids = arrays["id"]
+    if n and ids.min() < 0:
+        fail(f"particle id {int(ids[np.argmax(ids < 0)])} is negative (ids must be >= 0)")
+    uniq, counts = np.unique(ids, return_counts=True)
+    if uniq.size != n:
+        k = int(np.argmax(counts > 1))
+        fail(f"particle id {int(uniq[k])} appears {int(counts[k])} times (ids must be distinct)")
+
+    def first(bad):
+        return int(np.argmax(bad))
+
+    for name, what in (("x", "position"), ("v", "velocity")):
+        a = arrays[name]
+        bad = ~np.isfinite(a).all(axis=1)
+        if bad.any():
+            k = first(bad)
+            fail(f"particle id {int(ids[k])} has a non-finite {what} {name} = {_fmt(a[k])}")
+    m = arrays["mass"]
+    if not np.isfinite(m).all():
+        k = first(~np.isfinite(m))
+        fail(f"particle id {int(ids[k])} has a non-finite mass {_fmt(m[k])}")
+    if not (m > 0).all():
+        k = first(~(m > 0))
+        fail(f"particle id {int(ids[k])} has mass {_fmt(m[k])} (masses must be > 0)")
+    for name, a in state.extra.items():
+        a = np.asarray(a)
+        if a.dtype.kind == "f":
+            bad = ~np.isfinite(a.reshape(n, -1)).all(axis=1)
+            if bad.any():
+                k = first(bad)
+                fail(f"particle id {int(ids[k])} has a non-finite {name} = {_fmt(a[k])}")
+    t = arrays["type"]
+    nt = len(state.type_names)
+    bad = (t < 0) | (t >= nt)
+    if bad.any():
+        k = first(bad)
+        fail(f"particle id {int(ids[k])} has type index {int(t[k])}, outside the {nt} type "
+             f"names {tuple(state.type_names)}")
+    if wrapped:
+        box = state.box
+        dim = box.dim
+        L = box.L
+        bad = ((x[:, :dim] < 0.0) | (x[:, :dim] >= L[:dim])).any(axis=1)
+        if bad.any():
+            k = first(bad)
+            a = int(np.argmax((x[k, :dim] < 0.0) | (x[k, :dim] >= L[:dim])))
+            fail(f"particle id {int(ids[k])} has position {'xyz'[a]} = {_fmt(x[k, a])} outside the "
+                 f"box [0, {L[a]:g})")
+        if dim == 2 and (x[:, 2] != 0.0).any():
+            k = first(x[:, 2] != 0.0)
+            fail(f"particle id {int(ids[k])} has z = {_fmt(x[k, 2])} in a 2D box (must be 0)")

@@ -65,14 +65,18 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    from ..io.checkpoint import CheckpointError
+    from ..errors import StateError
+    from ..io.checkpoint import CheckpointError, CheckpointWriteError
     from ..simulation import SimulationError
     try:
         return SUBCOMMANDS[args.command].command(args)
-    except (CaseError, UserError, CheckpointError) as exc:
+    except (CaseError, UserError, CheckpointError, StateError) as exc:
         for line in str(exc).splitlines():
             print(f"sdpd: error: {line}", file=sys.stderr)
         return 2
+    except CheckpointWriteError as exc:  # a full disk, a lost permission: as a failed run
+        print(f"sdpd: error: {exc}", file=sys.stderr)
+        return 1
     except SimulationError as exc:
         print(f"sdpd: error: {exc}", file=sys.stderr)
         return 1

@@ -21,6 +21,7 @@ import os
 
 import numpy as np
 
+from ..errors import StateError
 from ..state import Box, State
 
 __all__ = ["write_state", "read_state"]
@@ -63,15 +64,21 @@ def write_state(filename, sim_or_state, **meta):
 
 
 def read_state(filename):
-    """Read a file written by :func:`write_state`; returns ``(State, meta dict)``."""
-    with np.load(os.fspath(filename), allow_pickle=False) as z:
+    """Read a file written by :func:`write_state`; returns ``(State, meta dict)``.  The arrays
+    are validated (:func:`sdpd.state.validate_state`): a non-finite value, a duplicate id, a
+    mass <= 0, a type index without a name, a position outside [0, L) or a shape mismatch is a
+    one-line :class:`sdpd.errors.StateError` naming the file and the particle."""
+    filename = os.fspath(filename)
+    with np.load(filename, allow_pickle=False) as z:
         if "format" not in z.files or str(z["format"]) != FORMAT:
             raise ValueError(f"read_state: {filename} is not an {FORMAT} file")
+        missing = [k for k in ("box", "x", "v", "image", "mass", "id", "type", "type_names", "meta")
+                   if k not in z.files]
+        if missing:
+            raise StateError(f"{filename}: no {', '.join(missing)} in the state file")
         box = Box(z["box"].tolist())
-        st = State(box, z["x"], v=z["v"], mass=z["mass"], ids=z["id"], types=z["type"],
-                   type_names=tuple(str(t) for t in z["type_names"]))
-        # State wraps x again (a no-op for x in [0, L)); restore the stored image counts exactly
-        st.x = np.ascontiguousarray(z["x"], dtype=np.float64)
-        st.image = np.ascontiguousarray(z["image"], dtype=st.image.dtype)
+        # stored wrapped into [0, L), with their image counts: kept exactly, not wrapped again
+        st = State.from_arrays(box, z["x"], z["v"], z["image"], z["mass"], z["id"], z["type"],
+                               tuple(str(t) for t in z["type_names"]), source=filename)
         meta = json.loads(str(z["meta"]))
     return st, meta
