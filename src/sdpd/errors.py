@@ -5,7 +5,7 @@ so that the state, models and the engine can raise them without importing the si
 :mod:`sdpd.simulation` re-exports ``SimulationError``."""
 from __future__ import annotations
 
-__all__ = ["SimulationError", "StateError"]
+__all__ = ["SimulationError", "StateError", "OutputError"]
 
 
 class SimulationError(RuntimeError):
@@ -18,3 +18,8 @@ class StateError(ValueError):
     where the data came from (a file, or ``State``), the particle (its global id) and the
     problem.  A ``ValueError``, so code that caught the State constructor's ValueError still
     catches it."""
+
+
+class OutputError(OSError):
+    """A writer or logger could not write its file during a run (a full disk, a lost
+    permission): the one-line message names the step, the file and the cause."""
