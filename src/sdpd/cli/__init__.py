@@ -24,7 +24,9 @@ A subcommand module has ``add_parser(sub)`` (its argparse sub-parser) and ``comm
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 from .._version import __version__
 from ..config import CaseError
@@ -65,12 +67,17 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    from ..engine.codegen import CacheError
     from ..errors import StateError
     from ..io.checkpoint import CheckpointError, CheckpointWriteError
     from ..simulation import SimulationError
+    if threading.current_thread() is threading.main_thread():
+        # past a file-size limit a write then fails (EFBIG) and is reported, instead of the
+        # signal killing the process
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
         return SUBCOMMANDS[args.command].command(args)
-    except (CaseError, UserError, CheckpointError, StateError) as exc:
+    except (CaseError, UserError, CheckpointError, StateError, CacheError) as exc:
         for line in str(exc).splitlines():
             print(f"sdpd: error: {line}", file=sys.stderr)
         return 2
