@@ -110,7 +110,12 @@ class LeesEdwards(DriftHook):
         x = st.x[moved, 0] - kk * self.offset(box)
         sx = np.floor(x / box.L[0])
         x -= sx * box.L[0]
-        x = np.where(x >= box.L[0], x - box.L[0], x)
+        # exact at the edges: x - floor(x/L) L can round to L or to just below 0
+        hi = x >= box.L[0]
+        x = np.where(hi, x - box.L[0], x)
+        lo = x < 0.0
+        x = np.where(lo, x + box.L[0], x)
+        sx += hi.astype(np.float64) - lo.astype(np.float64)
         st.x[moved, 0] = x
         st.image[moved, 0] += sx.astype(np.int32)
         dv = kk * self.velocity_jump(box)
