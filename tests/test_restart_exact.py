@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from sdpd.cli import main
+from test_model_cases import DPDE
 
 
 def _run(out, case, steps, *extra):
@@ -113,23 +114,8 @@ def check_restart(tmp_path, case, total, stops, *extra):
     return ref, got
 
 
-DPDE_CASE = """
-seed = 3
-[system]
-box = [5.0, 5.0, 5.0]
-[model]
-type = "dpde"
-a = 25.0
-gamma = 4.5
-kappa = 1.0
-heat_capacity = 100.0
-[integrator]
-dt = 0.01
-steps = 30
-[output]
-thermo_period = 5
-trajectory_period = 10
-"""
+# the DPDE case of test_model_cases.py, run longer, with a thermo logger and a trajectory
+DPDE_CASE = DPDE.replace("steps = 10", "steps = 30") + "[output]\nthermo_period = 5\ntrajectory_period = 10\n"
 
 
 # (case, total steps, restart steps, extra options): the restart steps are chosen on and off the
