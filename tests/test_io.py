@@ -1,5 +1,6 @@
 """Writers and loggers (sdpd.io): thermo CSV, HOOMD-schema GSD, final-state files."""
 import csv
+import os
 
 import gsd.hoomd
 import numpy as np
@@ -163,3 +164,22 @@ def test_read_state_rejects_other_npz(tmp_path):
     np.savez(p, x=np.zeros(3))
     with pytest.raises(ValueError, match="not an sdpd-state"):
         read_state(p)
+
+
+def test_state_file_keeps_the_per_particle_fields(tmp_path):
+    """final_state.npz is a whole state: the declared fields (a thermal model's internal energy
+    or entropy) come back with their values, bit for bit, and their declarations."""
+    import sdpd
+    from sdpd.fields import Field
+    from sdpd.io import read_state, write_state
+    st = sdpd.fluid_state("square", (6, 5), spacing=1.0, rho0=1.0, kT=1.0, seed=2)
+    st.declare_field(Field("U", "scalar", "energy", "internal energy"), np.linspace(1.0, 2.0, st.N))
+    st.declare_field(Field("w", "vector", "1/time", "a spin"), np.arange(3.0 * st.N).reshape(st.N, 3))
+    st.permute(np.random.default_rng(1).permutation(st.N))  # stored sorted by id, read back so
+    write_state(tmp_path / "s.npz", st)
+    back, _ = read_state(tmp_path / "s.npz")
+    o, ob = np.argsort(st.id), np.argsort(back.id)
+    for name in ("U", "w"):
+        assert np.array_equal(back.extra[name][ob], st.extra[name][o]), name
+        assert back.field_specs[name] == st.field_specs[name]
+    assert not [p for p in os.listdir(tmp_path) if ".tmp" in p]  # written atomically

@@ -19,7 +19,7 @@ OUTPUTS = {
                   "P_eos_mean, rho_mean/std/min/max",
     "trajectory.gsd": "HOOMD-schema GSD frames every output.trajectory_period steps (sorted by id; "
                       "log/particles/id, log/particles/density, log/sdpd/<thermo>)",
-    "final_state.npz": "exact final state (float64, sorted by id; sdpd.io.read_state)",
+    "final_state.npz": "exact final state with its per-particle fields (float64, sorted by id; sdpd.io.read_state)",
     "final_state.gsd": "the final state as a one-frame double-precision GSD file",
     "run.json": "the run id and status (written at the start, status running, and at the end); "
                 "performance and summary: N, steps, wall time, steps/s, us per particle-step, "

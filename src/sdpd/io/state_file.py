@@ -2,7 +2,9 @@
 
 ``write_state("final_state.npz", sim)`` stores, sorted by global id and in float64 (no
 precision lost): box lengths, positions x in [0, L), velocities, images, masses, global ids,
-type indices and type names, plus the step, the time and (when given a Simulation) the noise
+type indices and type names, every declared per-particle field (``extra/<name>``: internal
+energy, entropy, ...; their declarations in the metadata), plus the step, the time and (when
+given a Simulation) the noise
 seed, the time step and the model/integrator description as JSON text.  ``read_state`` gives
 back a :class:`sdpd.State` and that metadata, so a run can be continued with
 ``Simulation(state, ..., seed=meta["seed"], step=meta["step"])``.  The pair noise is keyed by
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 
 import numpy as np
 
@@ -27,6 +30,7 @@ from ..state import Box, State
 __all__ = ["write_state", "read_state"]
 
 FORMAT = "sdpd-state-1"
+_EXTRA = "extra/"  # the archive name of a per-particle field
 
 
 def write_state(filename, sim_or_state, **meta):
@@ -51,9 +55,9 @@ def write_state(filename, sim_or_state, **meta):
             except (AttributeError, NotImplementedError):
                 pass
     info.update(meta)
+    info["field_specs"] = [fs.to_dict() for fs in st.field_specs.values()]
     order = st.sorted_by_id()
-    np.savez(
-        filename,
+    arrays = dict(
         format=np.array(FORMAT),
         box=np.array(st.box.lengths, dtype=np.float64),
         x=st.x[order], v=st.v[order], image=st.image[order], mass=st.mass[order],
@@ -61,6 +65,22 @@ def write_state(filename, sim_or_state, **meta):
         type_names=np.array(st.type_names, dtype=str),
         meta=np.array(json.dumps(info, sort_keys=True)),
     )
+    for name, a in st.extra.items():  # per-particle fields (internal energy, entropy, ...)
+        arrays[_EXTRA + name] = np.asarray(a)[order]
+    # atomic: a full disk leaves the previous file (or none), never half of one
+    folder = os.path.dirname(os.path.abspath(filename))
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(filename)}.tmp-", suffix=".npz")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **arrays)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
+        os.replace(tmp, filename)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
 
 
 def read_state(filename):
@@ -78,7 +98,11 @@ def read_state(filename):
             raise StateError(f"{filename}: no {', '.join(missing)} in the state file")
         box = Box(z["box"].tolist())
         # stored wrapped into [0, L), with their image counts: kept exactly, not wrapped again
+        extra = {k[len(_EXTRA):]: z[k] for k in z.files if k.startswith(_EXTRA)}
         st = State.from_arrays(box, z["x"], z["v"], z["image"], z["mass"], z["id"], z["type"],
-                               tuple(str(t) for t in z["type_names"]), source=filename)
+                               tuple(str(t) for t in z["type_names"]), extra=extra, source=filename)
         meta = json.loads(str(z["meta"]))
+    from ..fields import Field
+    for spec in meta.pop("field_specs", []):
+        st.declare_field(Field(**spec))
     return st, meta
