@@ -183,3 +183,41 @@ def test_state_file_keeps_the_per_particle_fields(tmp_path):
         assert np.array_equal(back.extra[name][ob], st.extra[name][o]), name
         assert back.field_specs[name] == st.field_specs[name]
     assert not [p for p in os.listdir(tmp_path) if ".tmp" in p]  # written atomically
+
+
+def test_gsd_file_gives_back_the_state_and_refuses_an_invalid_one(tmp_path):
+    """read_state of a .gsd file (the last frame): the particles of final_state.gsd, positions
+    back in [0, L) to round-off, ids, types, masses, velocities and fields exactly; a frame with
+    a non-finite position or a duplicate id is a one-line StateError naming the file."""
+    import gsd.hoomd
+    import sdpd
+    from sdpd.errors import StateError
+    from sdpd.fields import Field
+    from sdpd.io import read_state, write_state
+    st = sdpd.fluid_state("square", (8, 7), spacing=1.0, rho0=1.0, kT=1.0, seed=3)
+    st.declare_field(Field("U", "scalar", "energy"), np.linspace(1.0, 2.0, st.N))
+    model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=3.0, dim=2), sdpd.TaitEOS(rho0=1.0, c0=10.0), eta=1.0, kT=1.0)
+    sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=0.01), seed=1, skin=0.1)
+    sim.run(5)
+    path = tmp_path / "s.gsd"
+    write_state(path, sim)
+    back, meta = read_state(path)
+    assert meta["step"] == 5 and back.dim == 2 and back.N == st.N
+    o, ob = np.argsort(sim.state.id), np.argsort(back.id)
+    assert np.array_equal(back.id[ob], sim.state.id[o])
+    assert np.allclose(back.x[ob], sim.state.x[o], rtol=0, atol=1e-12)
+    for a, b in ((back.v, sim.state.v), (back.mass, sim.state.mass), (back.extra["U"], sim.state.extra["U"])):
+        assert np.array_equal(a[ob], b[o])
+    for damage, what in (("nan", "finite"), ("dup", "id")):
+        with gsd.hoomd.open(str(path), "r") as t:
+            fr = t[0]
+        if damage == "nan":
+            fr.particles.position[3, 0] = np.nan
+        else:
+            fr.log["particles/id"][4] = fr.log["particles/id"][5]
+        bad = tmp_path / f"{damage}.gsd"
+        with gsd.hoomd.open(str(bad), "w") as t:
+            t.append(fr)
+        with pytest.raises(StateError) as info:
+            read_state(bad)
+        assert "\n" not in str(info.value) and what in str(info.value) and str(bad) in str(info.value)

@@ -25,7 +25,7 @@ import tempfile
 import numpy as np
 
 from ..errors import StateError
-from ..state import Box, State
+from ..state import Box, State, validate_state
 
 __all__ = ["write_state", "read_state"]
 
@@ -83,12 +83,60 @@ def write_state(filename, sim_or_state, **meta):
         raise
 
 
+def _read_gsd(filename, frame=-1):
+    """The State of one frame of a HOOMD GSD file (the last by default; any HOOMD-schema file,
+    sdpd's own trajectories and final_state.gsd included): the box, positions (moved from
+    HOOMD's centred box to [0, L)), velocities, images, masses, types and type names, the ids
+    of ``log/particles/id`` (else 0..N-1) and every other per-particle ``log/particles/<name>``
+    as a field, validated like every state.  Returns ``(State, {"step": ...})``."""
+    import gsd.hoomd
+    try:
+        traj = gsd.hoomd.open(filename, "r")
+    except (OSError, RuntimeError, ValueError) as exc:
+        raise StateError(f"{filename}: cannot read as a GSD file ({exc})") from None
+    with traj:
+        if len(traj) == 0:
+            raise StateError(f"{filename}: the GSD file holds no frame")
+        fr = traj[frame]
+        D = int(fr.configuration.dimensions)
+        box = Box([float(v) for v in fr.configuration.box[:D]])
+        n = int(fr.particles.N)
+        x = np.zeros((n, 3))
+        x[:, :D] = np.asarray(fr.particles.position, dtype=np.float64)[:, :D] + np.asarray(box.L)[:D] / 2.0
+        log = {k.split("/", 1)[1]: np.asarray(v) for k, v in fr.log.items()
+               if k.startswith("particles/") and np.asarray(v).shape[:1] == (n,)}
+        ids = log.pop("id", None)
+        log.pop("density", None)  # recomputed by the first force evaluation
+        names = tuple(fr.particles.types) or ("A",)
+        try:
+            st = State(box, x, v=np.asarray(fr.particles.velocity, dtype=np.float64),
+                       mass=np.asarray(fr.particles.mass, dtype=np.float64), ids=ids,
+                       types=np.asarray(fr.particles.typeid), type_names=names)
+        except ValueError as exc:  # (StateError is one)
+            raise StateError(f"{filename}: {exc}") from None
+        st.image[:, :D] += np.asarray(fr.particles.image, dtype=np.int32)[:, :D]
+        from ..fields import Field
+        for name, values in log.items():
+            if not name.isidentifier():
+                continue
+            kind = "index" if values.dtype.kind in "iu" else {1: "scalar", 3: "vector", 6: "sym_tensor",
+                                                               4: "quaternion"}.get(
+                values.shape[1] if values.ndim == 2 else 1)
+            if kind is not None:
+                st.declare_field(Field(name, kind), values)
+        validate_state(st, filename)
+        return st, {"step": int(fr.configuration.step)}
+
+
 def read_state(filename):
-    """Read a file written by :func:`write_state`; returns ``(State, meta dict)``.  The arrays
+    """Read a file written by :func:`write_state` (or, for a ``.gsd`` name, the last frame of a
+    HOOMD GSD file); returns ``(State, meta dict)``.  The arrays
     are validated (:func:`sdpd.state.validate_state`): a non-finite value, a duplicate id, a
     mass <= 0, a type index without a name, a position outside [0, L) or a shape mismatch is a
     one-line :class:`sdpd.errors.StateError` naming the file and the particle."""
     filename = os.fspath(filename)
+    if filename.endswith(".gsd"):
+        return _read_gsd(filename)
     with np.load(filename, allow_pickle=False) as z:
         if "format" not in z.files or str(z["format"]) != FORMAT:
             raise ValueError(f"read_state: {filename} is not an {FORMAT} file")
