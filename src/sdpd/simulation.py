@@ -175,9 +175,9 @@ class Simulation:
         for op in ops:
             try:
                 op.act(self)
-            except OSError as exc:
-                if isinstance(exc, OutputError):
-                    raise
+            except OutputError:
+                raise
+            except OSError as exc:  # a full disk, a lost permission: name the file and the cause
                 name = getattr(exc, "filename", None) or getattr(op, "filename", None) or repr(op)
                 raise OutputError(f"step {self.step}: cannot write {name}: "
                                   f"{exc.strerror or exc}") from None
