@@ -20,8 +20,8 @@ import uuid
 
 from .common import OUTPUTS, UserError
 
-__all__ = ["RUN_JSON", "new_run_id", "folder_run_id", "restart_appends", "check_writable",
-           "write_json"]
+__all__ = ["RUN_JSON", "new_run_id", "present_outputs", "folder_run_id", "restart_appends",
+           "check_writable", "write_json"]
 
 RUN_JSON = "run.json"
 
@@ -31,6 +31,7 @@ def new_run_id() -> str:
 
 
 def present_outputs(out) -> list:
+    """The names of :data:`sdpd.cli.common.OUTPUTS` that ``out`` holds."""
     return [name for name in OUTPUTS if os.path.exists(os.path.join(out, name))]
 
 

@@ -16,7 +16,8 @@ from .common import check_out, prepare_out, set_threads
 from .flow_outputs import (finish_flow_operations, flow_checkpoint_extras, flow_operations,
                            restore_flow_operations)
 from .progress import Progress, StopRun, install_signals, restore_signals
-from .run_folder import RUN_JSON, check_writable, new_run_id, restart_appends, write_json
+from .run_folder import (RUN_JSON, check_writable, new_run_id, present_outputs, restart_appends,
+                         write_json)
 
 __all__ = ["run_case", "CHECKPOINT"]
 
@@ -82,9 +83,7 @@ def run_case(case, out, progress="lines", say=print, overwrite=False, restart=No
     else:
         run_id = read_checkpoint_info(restart)["meta"].get("run_id")
         append = restart_appends(out, run_id, overwrite)
-    appended = ["thermo.csv", "trajectory.gsd", "trajectory.h5", "particles.pvd", "run.log",
-                "wall_forces.csv", "wall_torques.csv", RUN_JSON] if append else []
-    check_writable(out, appended)
+    check_writable(out, present_outputs(out) if append else ())  # the files a restart continues
     case = json.loads(json.dumps(case))
     case["output"]["dir"] = out
     threads = set_threads(case["threads"])
