@@ -46,24 +46,39 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ETA, RHO0, C0, RC, G = 2.0, 1.0, 10.0, 2.5, 0.002
 
 
-def relaxation_time(R, L):
+def relaxation_time(R, L, eta=ETA):
     """M_fluid/(6 pi eta R K(phi)) [time]: the start-up time of the superficial flow through the
     array (M dU/dt = g M - 6 pi eta R K U), far longer than L^2/(4 pi^2 nu) here."""
     phi = 4 * math.pi * R ** 3 / (3 * L ** 3)
-    return RHO0 * L ** 3 * (1 - phi) * inverse_hasimoto(phi) / (6 * math.pi * ETA * R)
+    return RHO0 * L ** 3 * (1 - phi) * inverse_hasimoto(phi) / (6 * math.pi * eta * R)
 
 
-def drag_run(R, L, t_end=None, dt=0.02, say=print):
-    """One steady drag run; ``t_end`` default 5 relaxation times, at least 200."""
+def drag_run(R, L, t_end=None, dt=0.02, say=print, offset=0.0, viscous="espanol_revenga", eta=ETA,
+             kT=0.0, age=0.0, seed=1):
+    """One steady drag run; ``t_end`` default 5 relaxation times, at least 200.  The sphere is
+    cut about the lattice site nearest the box centre, moved by ``offset`` along each axis
+    (0.25: halfway between a site and the next along the diagonal's direction, the cut of
+    colloid_brownian.py and einstein_viscosity.py, 114 sites at a = 3 against 123).  ``viscous``
+    "central" uses the central-force form (WallCentralSDPD) with viscosity ``eta``; ``kT`` > 0
+    runs with thermal noise, and ``age`` > 0 first disorders the lattice at rest (kT = 0.01 for
+    t = ``age``, velocities then dropped), the liquid of the Brownian runs."""
     if t_end is None:
-        t_end = max(200.0, 5.0 * relaxation_time(R, L))
+        t_end = max(200.0, 5.0 * relaxation_time(R, L, eta))
     box = sdpd.Box([float(L)] * 3)
     x, _ = sdpd.lattice("sc", int(L), 1.0)
-    c = x[np.argmin(np.linalg.norm(x - 0.5 * L, axis=1))]
+    c = x[np.argmin(np.linalg.norm(x - 0.5 * L, axis=1))] + offset
+    kernel, eos = sdpd.LucyKernel(rc=RC, dim=3), sdpd.TaitEOS(rho0=RHO0, c0=C0)
     bodies = RigidSpheres(box, [c], R, fixed=True)
     st = bodies.carve(sdpd.State(box, x, v=np.zeros_like(x)))
-    model = sdpd.WallSDPD(sdpd.LucyKernel(rc=RC, dim=3), sdpd.TaitEOS(rho0=RHO0, c0=C0), ETA, 0.0, bodies)
-    sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=dt), seed=1)
+    wall_model = sdpd.WallCentralSDPD if viscous == "central" else sdpd.WallSDPD
+    if age > 0:  # disorder the fluid around the (fixed) body at rest first, then drop its velocities
+        aging = sdpd.Simulation(st, wall_model(kernel, eos, eta, 0.01, bodies), sdpd.VelocityVerlet(dt=dt), seed=1)
+        bodies.attach(aging)
+        aging.run(int(round(age / dt)))
+        st = aging.state.copy()
+        st.v[:] = 0.0
+    model = wall_model(kernel, eos, eta, kT, bodies)
+    sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(dt=dt), seed=seed)
     bodies.attach(sim)
     g = G * (16.0 / L) ** 3
     sim.add_force(sdpd.BodyForce(g, types=[0]))
@@ -72,7 +87,7 @@ def drag_run(R, L, t_end=None, dt=0.02, say=print):
     # start near the steady state: the superficial velocity of Hasimoto's law with R_h = R,
     # i.e. the fluid's own mean velocity U/(1 - phi)
     phi = 4 * math.pi * R ** 3 / (3 * L ** 3)
-    u0 = g * m_fluid * inverse_hasimoto(phi) / (6 * math.pi * ETA * R) / (1 - phi)
+    u0 = g * m_fluid * inverse_hasimoto(phi) / (6 * math.pi * eta * R) / (1 - phi)
     sim.state.v[fl, 0] += u0
     steps = int(round(t_end / dt))
     t0 = time.perf_counter()
@@ -88,7 +103,8 @@ def drag_run(R, L, t_end=None, dt=0.02, say=print):
     F, U = float(last[:, 1].mean()), float(last[:, 2].mean())
     blocks = np.array([b.mean() for b in np.array_split(last[:, 2], 5)])
     U_err = float(blocks.std(ddof=1) / math.sqrt(len(blocks)))
-    out = {"R": R, "L": L, "N": int(sim.state.N), "N_body": int(np.sum(~fl)), "dt": dt, "steps": steps,
+    out = {"R": R, "L": L, "offset": offset, "viscous": viscous, "eta": eta, "kT": kT, "age": age, "seed": seed,
+           "N": int(sim.state.N), "N_body": int(np.sum(~fl)), "dt": dt, "steps": steps,
            "g": g, "F": F, "F_expected": g * m_fluid, "U": U, "U_err": U_err, "U_drift": float(np.ptp(last[:, 2]) / U),
            "wall_s": wall, "series": rows.tolist()}
     say(f"R = {R:g}, L = {L:g}: N = {out['N']}, F = {F:.5g} (g M = {g * m_fluid:.5g}), U = {U:.5g}, "
@@ -100,7 +116,7 @@ def fit_rh(run):
     """R_h such that F = 6 pi eta R_h U K(phi_h), F the steady drag g M_fluid (the mean load on
     the sphere, ``run["F"]``, is within 2% of it: the residual of the start-up and the
     roughness fluctuations)."""
-    return hydrodynamic_radius(run["F_expected"], run["U"], ETA, run["L"], run["R"])
+    return hydrodynamic_radius(run["F_expected"], run["U"], run.get("eta", ETA), run["L"], run["R"])
 
 
 def predicted_force(rh, run):
@@ -136,6 +152,14 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--out")
+    ap.add_argument("--runs", nargs="+", metavar="R:L[:OFFSET]",
+                    help="only these runs (e.g. 3:16 3:16:0.25), each with its own R_h")
+    ap.add_argument("--viscous", choices=("espanol_revenga", "central"), default="espanol_revenga")
+    ap.add_argument("--eta", type=float, default=ETA)
+    ap.add_argument("--kT", type=float, default=0.0)
+    ap.add_argument("--age", type=float, default=0.0, help="disorder the lattice first (t at kT = 0.01)")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--time", type=float, default=None, help="length of each run (default 5 relaxation times, >= 200)")
     args = ap.parse_args(argv)
     if args.report:
         with open(args.report) as f:
@@ -147,8 +171,21 @@ def main(argv=None):
         sizes, extra = [(4.0, 16), (4.0, 20)], []
     else:
         sizes, extra = [(4.0, 16), (4.0, 20), (4.0, 24)], [(3.0, 12), (5.0, 20), (6.0, 24)]
-    runs = [drag_run(R, L) for R, L in sizes + extra]
-    rh = report(runs)
+    if args.runs:
+        runs = []
+        for spec in args.runs:
+            f = [float(v) for v in spec.split(":")]
+            runs.append(drag_run(f[0], int(f[1]), offset=f[2] if len(f) > 2 else 0.0, viscous=args.viscous,
+                                 eta=args.eta, kT=args.kT, age=args.age, seed=args.seed, t_end=args.time))
+        rh = None
+        for r in runs:
+            r["R_h_own"] = fit_rh(r)
+            print(f"R = {r['R']:g}, L = {r['L']}, offset {r['offset']:g} ({r['N_body']} sites), {r['viscous']}, "
+                  f"eta = {r['eta']:g}, kT = {r['kT']:g}, aged {r['age']:g}: "
+                  f"R_h/R = {r['R_h_own'] / r['R']:.4f}, U +- {r['U_err'] / r['U']:.4f}")
+    else:
+        runs = [drag_run(R, L) for R, L in sizes + extra]
+        rh = report(runs)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%d-%H%M%S")
     path = args.out or os.path.join(HERE, "results", f"colloid-drag-{stamp}.json")
     with open(path, "w") as f:

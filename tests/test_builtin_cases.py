@@ -258,10 +258,49 @@ def check_sedimentation(name, tmp_path):
     assert cols["pz"][-1] > 0
 
 
+def check_suspension(name, tmp_path):
+    """One free disc (a = 4, phi = 0.049) in Lees-Edwards shear 0.02, central-force fluid, 2,000
+    steps (t = 40): over the second half the disc turns at -gamma-dot/2 within 3% (the torque-free
+    rate of a circle in simple shear; measured -0.0101 against -0.0100), it does not migrate
+    (|y - y_0| < 0.05 Delta: it starts on a symmetric site; measured 0.003), it moves with the
+    fluid at its height (the fluid far from it in x, |dx| > 8, within one spacing of its y: the same
+    x velocity within 10% of gamma-dot a; measured 1%), the suspension's effective viscosity
+    -<Pyx>/gamma-dot, the disc's constraint stress included, lies above the fluid's eta and below
+    eta (1 + 4 phi) (Einstein's 2D value is 1 + 2 phi; measured 1.07), and the momentum about
+    the shear profile (px_all, which the Lees-Edwards wraps do not change) stays at round-off."""
+    out, summary = _run(name, tmp_path)
+    case = _case(name)
+    gdot, eta = case["flow"]["shear_rate"], case["model"]["eta"]
+    a = case["walls"]["body"][0]["radius"]
+    y0 = case["walls"]["body"][0]["center"][1]
+    rows = np.genfromtxt(out / "bodies.csv", delimiter=",", names=True)
+    late = rows["step"] >= case["integrator"]["steps"] / 2
+    wz = rows["wz"][late].mean()
+    assert abs(wz / (-0.5 * gdot) - 1) < 0.03, wz
+    assert np.abs(rows["y"] - y0).max() < 0.05
+    final = np.load(out / "final_state.npz")
+    x, v, t = final["x"], final["v"], final["type"]
+    body = t != 0
+    xb, yb, vb = x[body, 0].mean(), x[body, 1].mean(), v[body, 0].mean()
+    L = float(final["box"][0])
+    dx = (x[:, 0] - xb + L / 2) % L - L / 2
+    far = (~body) & (np.abs(x[:, 1] - yb) < 1.0) & (np.abs(dx) > 8.0)
+    assert far.sum() > 20
+    assert abs(v[far, 0].mean() - vb) < 0.1 * gdot * a, (v[far, 0].mean(), vb)
+    cols = thermo_columns(out)
+    half = len(cols["Pyx"]) // 2
+    ratio = -cols["Pyx"][half:].mean() / (gdot * eta)
+    phi = math.pi * a * a / L ** 2
+    assert 1.0 < ratio < 1.0 + 4 * phi, ratio
+    drift = np.abs(cols["px_all"] - cols["px_all"][0]).max()
+    assert drift < 1e-10 * summary["N"] * gdot * L, drift
+
+
 CHECKS = {"liquid2d": check_liquid, "smoke": check_liquid, "thermal_step3d": check_thermal_step,
           "poiseuille2d": check_poiseuille, "couette2d": check_couette,
           "reverse_poiseuille2d": check_reverse_poiseuille, "shear2d": check_shear,
           "taylor_couette2d": check_taylor_couette, "sedimentation3d": check_sedimentation,
+          "suspension2d": check_suspension,
           "dpd_water": check_dpd_water,
           "mdpd_slab": check_mdpd_slab}
 

@@ -119,7 +119,7 @@ def test_make_frame_float32_edge_wraps_to_minus_half():
     st = sdpd.State(box, x)
 
     class Fake:
-        state, step, density = st, 0, None
+        state, step, density, drift_hooks = st, 0, None, ()
 
     fr = make_frame(Fake, thermo=False)
     assert fr.particles.position[0, 0] == np.float32(-4.0)

@@ -36,7 +36,7 @@ def test_final_state_is_the_recorded_one(key, states):
         floats = {k: a for k, a in arrays.items() if not k.startswith("file_") and a.dtype.kind == "f"}
         assert floats, key
         for k, a in floats.items():
-            assert np.allclose(a, states[f"{key}/{k}"], rtol=1e-9, atol=1e-12), f"{key}: {k}"
+            assert np.allclose(a, states[f"{key}/{k}"], rtol=1e-9, atol=1e-12, equal_nan=True), f"{key}: {k}"
 
 
 def test_every_run_is_recorded():

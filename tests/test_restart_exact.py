@@ -140,6 +140,8 @@ FAMILIES = {
                                                   "--set", "walls.force_period=5")),
     "bodies": ("sedimentation3d", 40, [17], ("--set", "output.thermo_period=5", "--set", "walls.force_period=5",
                                              "--set", "output.trajectory_period=10")),
+    "sheared_bodies": ("suspension2d", 40, [17], ("--set", "output.thermo_period=5", "--set", "walls.force_period=5",
+                                                 "--set", "model.kT=0.01", "--set", "output.trajectory_period=10")),
     "lees_edwards": ("shear2d", 40, [17], ("--set", "output.thermo_period=5", "--set", "profile.period=3",
                                            "--set", "model.kT=0.1")),
     "dpd": ("dpd_water", 40, [15], ("--set", "output.thermo_period=5", "--set", "output.trajectory_period=10")),

@@ -9,6 +9,7 @@ import pytest
 import sdpd
 from _helpers import rotating_cluster
 from sdpd.boundaries.bodies import RigidSpheres, quaternion_matrix
+from sdpd.boundaries.rigid_motion import free_rotation
 
 RC, KT = 2.5, 0.01
 
@@ -135,7 +136,7 @@ def test_free_asymmetric_rotation_is_second_order():
         L0 = b.L.copy()
         E0 = 0.5 * float(np.sum(b.L * b.angular_velocity()))
         for _ in range(steps):
-            b._rotate(dt)
+            b.q = free_rotation(b.q, b.L, b.inertia, 3, dt)
         assert np.array_equal(b.L, L0)
         E = 0.5 * float(np.sum(b.L * b.angular_velocity()))
         return quaternion_matrix(b.q)[0], abs(E / E0 - 1)

@@ -382,6 +382,10 @@ class Simulation:
             for force in self.forces:
                 if force.virial is not None:
                     total = total + np.asarray(force.virial)[:D, :D] / V
+            for hook in self.drift_hooks:  # rigid bodies: their constraint forces
+                w = hook.virial(self)
+                if w is not None:
+                    total = total + np.asarray(w)[:D, :D] / V
             for k in ("total", "kinetic", "conservative", "dissipative", "random"):
                 out[f"P_{k}"] = float(np.trace(total if k == "total" else pt[k]) / D)
             out["Pxy"] = float(total[0, 1])  # kinetic + sum_pairs x_ij f_ij,y, over V

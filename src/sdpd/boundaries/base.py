@@ -25,3 +25,15 @@ class DriftHook(abc.ABC):
 
     def after_forces(self, sim) -> None:
         """Called after the step's forces and the integrator's second half (default: nothing)."""
+
+    def virial(self, sim):
+        """(3, 3) virial [energy] of the forces the boundary itself exerts and the pair virial
+        does not hold (rigid bodies: their constraint forces), added to the pressure tensor of
+        :meth:`sdpd.Simulation.thermo`; None (the default) when there are none."""
+        return None
+
+    def frame_log(self, sim, order) -> dict:
+        """Arrays the boundary adds to a trajectory frame's ``log/`` section (GSD), keyed by their
+        path below ``log/``; per-particle arrays in the row order ``order`` (the frame's sort by
+        global id).  Default: none."""
+        return {}

@@ -38,45 +38,9 @@ import numpy as np
 
 from ..state import State
 from .base import DriftHook
-from .curved import combined_signed_distance
+from .rigid_motion import BodyImages, cross3, free_rotation, quaternion_matrix, quaternion_of_matrix
 
 __all__ = ["RigidSpheres", "RigidBodyLogger", "quaternion_matrix"]
-
-
-def quaternion_matrix(q: np.ndarray) -> np.ndarray:
-    """(K, 3, 3) rotation matrices of (K, 4) unit quaternions (w, x, y, z)."""
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], 1)
-
-
-def _quaternion_of_matrix(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a proper rotation matrix (Shepperd's method)."""
-    t = np.trace(R)
-    if t > 0:
-        s = 2.0 * math.sqrt(1.0 + t)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-        q = [0.0] * 4
-        q[0] = (R[k, j] - R[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
-    q = np.array(q)
-    return q / np.linalg.norm(q)
-
-
-def _quaternion_product(a, b):
-    """a b for (K, 4) quaternions."""
-    aw, ax, ay, az = a.T
-    bw, bx, by, bz = b.T
-    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
 
 
 class RigidSpheres(DriftHook):
@@ -159,6 +123,8 @@ class RigidSpheres(DriftHook):
         if not (math.isfinite(self.contact_stiffness) and self.contact_stiffness >= 0):
             raise ValueError(f"RigidSpheres: contact_stiffness must be >= 0, got {contact_stiffness!r}")
         self.contact_range = None if contact_range is None else float(contact_range)
+        self._images = BodyImages(box)  # periodic; attach() adds a simulation's Lees-Edwards shear
+        self._reach = None  # rc + skin of the attached simulation (signed_distance)
         if self.contact_range is not None and not (math.isfinite(self.contact_range) and self.contact_range > 0):
             raise ValueError(f"RigidSpheres: contact_range must be > 0, got {contact_range!r}")
 
@@ -174,12 +140,26 @@ class RigidSpheres(DriftHook):
     # ------------------------------------------------------------------ geometry for the models
     def signed_distance(self, state) -> np.ndarray:
         """s_i: fluid: distance to the nearest body surface ``|x - R_b| - a_b`` (at least 1e-6
-        reflect_depth); body particle: ``-(a_b - |x - R_b|)`` of its own body, < 0 [length]."""
-        def surfaces():
-            for k in range(self.K):
-                r = self.box.minimum_image(state.x - self.R[k])
-                yield k + 1, np.sqrt(np.einsum("ij,ij->i", r, r)) - self.radii[k]
-        return combined_signed_distance(state, surfaces(), self.reflect_depth)
+        reflect_depth); body particle: ``-(a_b - |x - R_b|)`` of its own body, < 0 [length].
+
+        Once attached, only the particles within a_b + rc + skin of body b are measured (rc the
+        model's cutoff): a fluid particle farther from every body has no body particle within
+        rc, so no pair reads its s, which is then rc + skin.  The others get the same value as
+        from all bodies: a body beyond the reach is farther than rc, and a partner's body nearer.
+        Before attach every particle is measured (an infinite reach)."""
+        reach = math.inf if self._reach is None else self._reach
+        s = np.full(state.N, reach)  # beyond every body's reach
+        fluid = state.type == 0
+        for k, idx in enumerate(self._images.near(state.x, self.R, self.radii + reach)):
+            r, _ = self._images.minimum_image(state.x[idx] - self.R[k])
+            sk = np.sqrt(np.einsum("ij,ij->i", r, r)) - self.radii[k]
+            f = fluid[idx]
+            s[idx[f]] = np.minimum(s[idx[f]], sk[f])
+            mine = state.type[idx] == k + 1
+            s[idx[mine]] = np.minimum(sk[mine], -1e-300)
+        floor = 1e-6 * (self.reflect_depth or 0.0) or 1e-300
+        s[fluid] = np.maximum(s[fluid], floor)
+        return s
 
     def angular_velocities(self, state) -> np.ndarray:
         """(N, 3): omega_b of each body particle's body, 0 for the fluid [1/time]."""
@@ -251,7 +231,7 @@ class RigidSpheres(DriftHook):
                 if np.linalg.det(E) < 0:
                     E[:, 0] = -E[:, 0]
             self.M[k], self.inertia[k] = m.sum(), w
-            self.q[k] = _quaternion_of_matrix(E)
+            self.q[k] = quaternion_of_matrix(E)
             self._members.append(idx)
             self._ids.append(state.id[idx].copy())
             self._b.append(r @ E)  # body frame: x = R + E b
@@ -268,9 +248,11 @@ class RigidSpheres(DriftHook):
             raise ValueError("RigidSpheres.attach: the simulation's state is not the carved one")
         if sim.integrator.needs_predicted_velocities:
             raise ValueError("RigidSpheres: the bodies are integrated with velocity Verlet; use lam = 0.5")
-        if sim.lees_edwards is not None:
-            raise ValueError("RigidSpheres: bodies under Lees-Edwards shear are not supported yet")
+        self._images = BodyImages(self.box, sim.engine.lees_edwards)
+        if self._images.le is not None and self.dim == 3 and self.box.L[1] <= 2.0 * self.radii.max():
+            raise ValueError("RigidSpheres: a body must fit in the box across the sheared boundary")
         self._reindex(st)  # the particle order may have changed (cell sort)
+        self._reach = float(sim.model.rc) + float(sim.engine.skin)
         sim.set_frozen_types(set(sim.frozen_types) | set(self.wall_types))
         self._place(st)
         if self not in sim.drift_hooks:
@@ -299,13 +281,17 @@ class RigidSpheres(DriftHook):
             self._reindex(st)
         Q = quaternion_matrix(self.q)
         om = self.angular_velocity()
+        sheared = self._images.le is not None
         for k, (idx, b) in enumerate(zip(self._members, self._b)):
             r = b @ Q[k].T
+            if positions or sheared:
+                wrapped, img, crossed = self._images.wrap(self.R[k] + r)
             if positions:
-                wrapped, img = self.box.wrap(self.R[k] + r)
                 st.x[idx] = wrapped
                 st.image[idx] = img
-            st.v[idx] = self.V[k] + np.cross(om[k], r)
+            st.v[idx] = self.V[k] + cross3(om[k], r)
+            if sheared:  # a particle across the sheared boundary moves with its image
+                st.v[idx] += self._images.velocity_shift(crossed)
 
     # ------------------------------------------------------------------ forces and torques
     def loads(self, sim):
@@ -317,10 +303,10 @@ class RigidSpheres(DriftHook):
         spin = None if sim.sc is None else sim.model.particle_torques(st, sim.sc)
         F, T = np.zeros((self.K, 3)), np.zeros((self.K, 3))
         for k, idx in enumerate(self._members):
-            r = self.box.minimum_image(st.x[idx] - self.R[k])
+            r, _ = self._images.minimum_image(st.x[idx] - self.R[k])
             fk = sim.f[idx] if sim.f2 is None else sim.f[idx] + sim.f2[idx]
             F[k] = fk.sum(0)
-            T[k] = np.cross(r, fk).sum(0)
+            T[k] = cross3(r, fk).sum(0)
             if spin is not None:
                 T[k] += spin[idx].sum(0)
         F += self.external_forces
@@ -337,7 +323,7 @@ class RigidSpheres(DriftHook):
         out = np.zeros((self.K, 3))
         rng = self.contact_range or 0.0
         for a in range(self.K):
-            d = self.box.minimum_image(self.R[a] - self.R[a + 1:])
+            d, _ = self._images.minimum_image(self.R[a] - self.R[a + 1:])
             dist = np.sqrt(np.einsum("ij,ij->i", d, d))
             gap = dist - self.radii[a] - self.radii[a + 1:]
             near = np.nonzero(gap < rng)[0]
@@ -347,46 +333,42 @@ class RigidSpheres(DriftHook):
                 out[a + 1 + j] -= f
         return out
 
+    @property
+    def images(self) -> BodyImages:
+        """The periodic (and, in a sheared box, Lees-Edwards) images the body geometry uses:
+        ``images.minimum_image(d)`` -> (d, s) [length, -]."""
+        return self._images
+
+    def _follow_shear(self, sim):
+        """Use the Lees-Edwards boundary of ``sim`` (a restored run has a new one)."""
+        if self._images.le is not sim.engine.lees_edwards:
+            self._images = BodyImages(self.box, sim.engine.lees_edwards)
+
+    def virial(self, sim) -> np.ndarray:
+        """(3, 3) W_c = -sum_b sum_(k in b) r_k (x) f_k [energy]: the virial of the constraint
+        forces that hold each body rigid (r_k = x_k - R_b, f_k the latest force on particle k),
+        less their inertial part sum m_k r_k (x) a_k, which vanishes on average.  Added to the
+        pair virial (:meth:`sdpd.Simulation.thermo`), it makes a fluid-body pair count as if it
+        acted between the fluid particle and the body's centre, so the pressure tensor holds
+        each body's stresslet."""
+        st = sim.state
+        if self._stale(st):
+            self._reindex(st)
+        self._follow_shear(sim)
+        W = np.zeros((3, 3))
+        for k, idx in enumerate(self._members):
+            r, _ = self._images.minimum_image(st.x[idx] - self.R[k])
+            fk = sim.f[idx] if sim.f2 is None else sim.f[idx] + sim.f2[idx]
+            W -= np.einsum("ka,kb->ab", r, fk)
+        return W
+
     def _kick(self, sim):
         h = 0.5 * sim.integrator.dt
+        self._follow_shear(sim)
         self.F, self.T = self.loads(sim)
         free = ~self.fixed[:, None]
         self.V += np.where(free, h * self.F / self.M[:, None], 0.0)
         self.L += np.where(free, h * self.T, 0.0)
-
-    def _rotate(self, dt):
-        """Free rotation of every body over dt: the DLM splitting about the principal axes."""
-        Q = quaternion_matrix(self.q)
-        Lb = np.einsum("kji,kj->ki", Q, self.L)  # body frame
-        iso = np.ptp(self.inertia, axis=1) <= 1e-12 * self.inertia.max(axis=1)
-        if self.dim == 2:
-            iso[:] = True  # rotation about z alone: exact
-        q = self.q.copy()
-        if iso.any():  # omega is constant: one rotation by |omega| dt about it, exact
-            wb = Lb[iso] / self.inertia[iso]
-            ang = np.linalg.norm(wb, axis=1) * dt
-            axis = wb / np.maximum(np.linalg.norm(wb, axis=1), 1e-300)[:, None]
-            dq = np.concatenate([np.cos(0.5 * ang)[:, None], np.sin(0.5 * ang)[:, None] * axis], axis=1)
-            q[iso] = _quaternion_product(q[iso], dq)
-        if (~iso).any():
-            q[~iso] = self._dlm(q[~iso], Lb[~iso], self.inertia[~iso], dt)
-        self.q = q / np.linalg.norm(q, axis=1)[:, None]
-
-    @staticmethod
-    def _dlm(q, Lb, inertia, dt):
-        """The DLM sequence x/2, y/2, z, y/2, x/2 of rotations about the principal axes."""
-        for a, frac in ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)):
-            phi = frac * dt * Lb[:, a] / inertia[:, a]
-            c, s = np.cos(phi), np.sin(phi)
-            i, j = [(1, 2), (2, 0), (0, 1)][a]
-            Li, Lj = Lb[:, i].copy(), Lb[:, j].copy()
-            Lb[:, i] = c * Li + s * Lj  # the body-frame L seen from the frame rotated by phi
-            Lb[:, j] = -s * Li + c * Lj
-            dq = np.zeros((len(q), 4))
-            dq[:, 0] = np.cos(0.5 * phi)
-            dq[:, 1 + a] = np.sin(0.5 * phi)
-            q = _quaternion_product(q, dq)
-        return q
 
     # ------------------------------------------------------------------ the drift hook
     def before_drift(self, sim):
@@ -394,20 +376,35 @@ class RigidSpheres(DriftHook):
         self._place(sim.state, positions=False)
 
     def after_drift(self, sim):
+        self._follow_shear(sim)
         dt = sim.integrator.dt
         self.R += dt * self.V
-        self._rotate(dt)
+        if self._images.le is not None:
+            self._cross_sheared_boundary()
+        self.q = free_rotation(self.q, self.L, self.inertia, self.dim, dt)
         self._place(sim.state)
         self._reflect(sim.state)
         if self.K > 1:
             self.min_gap_seen = min(self.min_gap_seen, self.min_gap())
+
+    def _cross_sheared_boundary(self):
+        """A centre that left [0, L_y) crosses the Lees-Edwards boundary as a particle does:
+        y -= s L_y, x -= s delta, V_x -= s gamma-dot L_y, s = floor(y / L_y)."""
+        Ly = self.box.L[1]
+        s = np.floor(self.R[:, 1] / Ly)
+        if not s.any():
+            return
+        self.R[:, 1] -= s * Ly
+        self.R[:, 1] = np.where(self.R[:, 1] >= Ly, self.R[:, 1] - Ly, self.R[:, 1])
+        self.R[:, 0] -= s * self._images.le.offset(self.box)
+        self.V += self._images.velocity_shift(s)
 
     def min_gap(self) -> float:
         """The smallest surface gap ``|R_a - R_b| - a_a - a_b`` between two bodies [length]
         (negative: they overlap; inf for one body)."""
         best = math.inf
         for a in range(self.K - 1):
-            d = self.box.minimum_image(self.R[a] - self.R[a + 1:])
+            d, _ = self._images.minimum_image(self.R[a] - self.R[a + 1:])
             gap = np.sqrt(np.einsum("ij,ij->i", d, d)) - self.radii[a] - self.radii[a + 1:]
             best = min(best, float(gap.min()))
         return best
@@ -422,32 +419,62 @@ class RigidSpheres(DriftHook):
         h = self.reflect_depth or 0.0
         fluid = st.type == 0
         om = self.angular_velocity()
-        for k in range(self.K):
-            r = self.box.minimum_image(st.x - self.R[k])
+        for k in range(self.K):  # candidates: within a_b (after the earlier bodies' reflections)
+            cand = self._images.near(st.x, self.R[k:k + 1], self.radii[k:k + 1])[0]
+            r, shift = self._images.minimum_image(st.x[cand] - self.R[k])
             rho = np.sqrt(np.einsum("ij,ij->i", r, r))
-            hit = np.nonzero(fluid & (rho - self.radii[k] <= -h))[0]
-            if hit.size == 0:
+            inside = np.nonzero(fluid[cand] & (rho - self.radii[k] <= -h))[0]
+            if inside.size == 0:
                 continue
+            hit = cand[inside]
+            r, shift, rho = r[inside], shift[inside], rho[inside]
+            v_seen = st.v[hit] + self._images.velocity_shift(shift)  # the image near R_b
             self.reflections += int(hit.size)
-            n = r[hit] / np.maximum(rho[hit], 1e-300)[:, None]
-            depth = (self.radii[k] - h) - rho[hit]  # below the reflection surface
-            rs = r[hit] + depth[:, None] * n  # its nearest point, relative to R_b
-            u = self.V[k] + np.cross(om[k], rs)
-            xn, img = self.box.wrap(st.x[hit] + 2.0 * depth[:, None] * n)
+            n = r / np.maximum(rho, 1e-300)[:, None]
+            depth = (self.radii[k] - h) - rho  # below the reflection surface
+            rs = r + depth[:, None] * n  # its nearest point, relative to R_b
+            u = self.V[k] + cross3(om[k], rs)
+            xn, img, crossed = self._images.wrap(st.x[hit] + 2.0 * depth[:, None] * n)
             st.x[hit] = xn
             st.image[hit] += img.astype(st.image.dtype)
-            vn = np.einsum("ij,ij->i", st.v[hit] - u, n)
+            vn = np.einsum("ij,ij->i", v_seen - u, n)
             dv = -2.0 * vn[:, None] * n
             st.v[hit] += dv
+            if self._images.le is not None:
+                st.v[hit] += self._images.velocity_shift(crossed)
             J = st.mass[hit, None] * dv  # impulse on the fluid; minus it on the body
             if not self.fixed[k]:
                 self.V[k] -= J.sum(0) / self.M[k]
-                self.L[k] -= np.cross(rs, J).sum(0)
+                self.L[k] -= cross3(rs, J).sum(0)
         if self.dim == 2:
             self.V[:, 2] = 0.0
             self.L[:, :2] = 0.0
 
     # ------------------------------------------------------------------ checkpoints
+    def frame_log(self, sim, order) -> dict:
+        """The bodies in a GSD frame (HOOMD's names where it has them): ``particles/body``, each
+        row's body index (-1: fluid), and K rows of ``bodies/position`` (the centre, wrapped into
+        the centred box as the particles are) with ``bodies/image``, ``orientation`` (unit
+        quaternion (s, x, y, z), body frame to lab), ``moment_inertia`` (principal moments),
+        ``mass``, ``velocity``, ``angular_velocity``, ``angular_momentum`` (lab frame) and the
+        ``force`` and ``torque`` (about the centre) of the latest step."""
+        st = sim.state
+        if self._stale(st):
+            self._reindex(st)
+        body = np.full(st.N, -1, np.int32)
+        for k, idx in enumerate(self._members):
+            body[idx] = k
+        D, L = self.dim, np.asarray(self.box.L, float)[: self.dim]
+        image = np.zeros((self.K, 3), np.int32)
+        image[:, :D] = np.floor(self.R[:, :D] / L)
+        position = self.R.copy()
+        position[:, :D] -= image[:, :D] * L + 0.5 * L
+        return {"particles/body": body[order], "bodies/position": position, "bodies/image": image,
+                "bodies/orientation": self.q.copy(), "bodies/moment_inertia": self.inertia.copy(),
+                "bodies/mass": self.M.copy(), "bodies/velocity": self.V.copy(),
+                "bodies/angular_velocity": self.angular_velocity(), "bodies/angular_momentum": self.L.copy(),
+                "bodies/force": self.F.copy(), "bodies/torque": self.T.copy()}
+
     def saved_arrays(self) -> dict:
         """The bodies' state as arrays, for ``save_checkpoint(sim, path, extras={"bodies": ...})``:
         R, V, q, L, masses, principal moments, the fixed flags, the particles' global ids and

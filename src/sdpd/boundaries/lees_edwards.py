@@ -344,14 +344,19 @@ def shear_stress(sim, shear_rate: float, y0=None) -> float:
 
         Pi_yx = [sum_i m_i (v_x - u_x)_i v_y,i + sum_pairs y_ij f_ij,x] / V,
 
-    from the pair virial of the step's force evaluation (sheared images) and the velocities
-    relative to the imposed profile.  The ER-SDPD friction is not central (a v_ij, spec
+    from the pair virial of the step's force evaluation (sheared images), the virial of the
+    drift hooks' own forces (rigid bodies' constraint forces: their stresslets) and the
+    velocities relative to the imposed profile.  The ER-SDPD friction is not central (a v_ij, spec
     Sec. 9.1), so sum x_ij f_ij,y differs from it; the momentum flux is the y-x component."""
     st = sim.state
     if sim.engine.virial_step != sim.step:
         sim.thermo()  # evaluates the virial at the current velocities
-    vir = sim.engine.virial
+    vir = float(sim.engine.virial[:, 1, 0].sum())
+    for hook in sim.drift_hooks:  # rigid bodies: the virial of their constraint forces
+        w = hook.virial(sim)
+        if w is not None:
+            vir += float(w[1, 0])
     vp = peculiar_velocities(st, shear_rate, y0)
     kin = float(np.sum(st.mass * vp[:, 0] * vp[:, 1]))
-    pxy = (kin + vir[:, 1, 0].sum()) / st.box.volume
+    pxy = (kin + vir) / st.box.volume
     return -pxy

@@ -4,7 +4,9 @@ docs/colloids.md): their checks and the Simulation they describe.
 The lattice of [system] covers the box; the sites within each body's radius of its centre become
 that body's particles (:class:`sdpd.boundaries.bodies.RigidSpheres`), the fluid's model is the
 wall form of ``model.viscous`` (sdpd.config.viscous) with the bodies as its walls, and
-``flow.body_force`` drives the fluid only.  With ``walls.balance_forces`` (default) the fluid also
+``flow.body_force`` drives the fluid only; ``flow.shear_rate`` shears the periodic box by
+Lees-Edwards boundaries, the bodies included (with ``flow.initial_shear`` the fluid and the free
+bodies start on the linear profile, the bodies also with the fluid's rotation rate).  With ``walls.balance_forces`` (default) the fluid also
 carries minus the bodies' total external force, spread over its mass: a periodic suspension
 under gravity does not accelerate as a whole.
 """
@@ -24,7 +26,7 @@ def body_entries(case):
 
 def check_bodies(case, errors, rc, box_lengths):
     """Cross-checks of ``walls.type = "bodies"`` and its entries (appends CaseErrors)."""
-    s, w, fl = case["system"], case["walls"], case["flow"]
+    s, w = case["system"], case["walls"]
     entries = body_entries(case)
     if w["type"] != "bodies":
         if entries:
@@ -93,14 +95,13 @@ def check_bodies(case, errors, rc, box_lengths):
     names = [e["name"] for e in entries if e.get("name")]
     if len(set(names)) != len(names):
         errors.append(CaseError("walls.body: two bodies have the same name"))
-    if fl["shear_rate"] != 0.0:
-        errors.append(CaseError("flow.shear_rate: bodies under Lees-Edwards shear are not supported yet"))
 
 
 def build_bodies_simulation(case, kernel, eos):
     """The Simulation of a ``walls.type = "bodies"`` case (called by build_simulation).
     ``sim.bodies`` holds the RigidSpheres, ``sim.channel`` and ``sim.curved_walls`` are None."""
     from ..boundaries.bodies import RigidSpheres
+    from ..boundaries.lees_edwards import LeesEdwards, shear_velocities
     from ..builders.lattice import fluid_state
     from ..forces.body import BodyForce
     from ..simulation import Simulation
@@ -115,12 +116,29 @@ def build_bodies_simulation(case, kernel, eos):
         v = e[key]
         return [0.0] * n if v is None else list(v)
 
-    om = []
+    gdot = fl["shear_rate"]
+    le = None
+    if gdot != 0.0:
+        le = LeesEdwards(gdot)
+        if fl["initial_shear"]:
+            shear_velocities(lattice, gdot)
+    sheared = gdot != 0.0 and fl["initial_shear"]
+    Ly = float(lattice.box.L[1])
+    om, vel = [], []
     for e in entries:
+        # under an initial shear profile a free body starts with the local fluid velocity
+        # u_x = gamma-dot (y - L_y/2) and the fluid's vorticity rate -gamma-dot/2 about z
+        free = sheared and not e["fixed"]
         v = vec(e, "angular_velocity", 3 if D == 3 else 1)
+        if free and e["angular_velocity"] is None:
+            v = [0.0, 0.0, -0.5 * gdot] if D == 3 else [-0.5 * gdot]
         om.append(v if D == 3 else [0.0, 0.0, v[0]])
+        u = vec(e, "velocity", D)
+        if free and e["velocity"] is None:
+            u[0] = gdot * (e["center"][1] - 0.5 * Ly)
+        vel.append(u)
     bodies = RigidSpheres(lattice.box, [e["center"] for e in entries], [e["radius"] for e in entries],
-                          velocities=[vec(e, "velocity", D) for e in entries], angular_velocities=om,
+                          velocities=vel, angular_velocities=om,
                           names=[e["name"] or f"body{k + 1}" for k, e in enumerate(entries)],
                           fixed=[bool(e["fixed"]) for e in entries],
                           forces=[vec(e, "force", D) for e in entries],
@@ -128,7 +146,7 @@ def build_bodies_simulation(case, kernel, eos):
     state = bodies.carve(lattice)
     model, integ = isothermal_model(case, kernel, eos, s["spacing"], bodies)
     sim = Simulation(state, model, integ, seed=case["seed"], skin=case["neighbors"]["skin"],
-                     dt_policy=i["dt_policy"])
+                     dt_policy=i["dt_policy"], lees_edwards=le)
     bodies.attach(sim)
     g = [fl["body_force"], 0.0, 0.0]
     total = bodies.external_forces.sum(0)

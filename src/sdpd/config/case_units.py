@@ -396,6 +396,20 @@ def _flow_scale(case, sim):
         u = exact_velocity(case, np.linspace(0.0, L[1], 801), L[1])
         if u is not None:
             return L[1], float(np.max(np.abs(u))), "box edge L_y and the analytic maximum velocity"
+    if w.get("type") == "bodies" and w.get("body"):
+        eta = (case.get("model") or {}).get("eta") or 0.0
+        gdot = abs(fl.get("shear_rate") or 0.0)
+        speeds = []
+        for e in w["body"]:
+            a = e["radius"]
+            om = e.get("angular_velocity") or [0.0]
+            U = math.sqrt(sum(x * x for x in (e.get("velocity") or [0.0])))
+            F = math.sqrt(sum(x * x for x in (e.get("force") or [0.0])))
+            stokes = F / (6.0 * math.pi * eta * a) if eta > 0 else 0.0
+            speeds.append(max(U + math.sqrt(sum(x * x for x in om)) * a, stokes, gdot * a))
+        return min(e["radius"] for e in w["body"]), max(speeds), \
+            "smallest body radius a and the largest body speed (|U| + |omega| a, |F|/(6 pi eta a), " \
+            "or shear rate x a)"
     round_walls = list(w.get("cylinder") or []) + list(w.get("sphere") or [])
     if w.get("type") == "curved" and round_walls:
         speeds = []

@@ -23,7 +23,8 @@ DEFAULT_CASE = "liquid3d"
 
 #: the built-in cases in the order ``sdpd cases`` lists them (each is ``builtin/NAME.toml``)
 CASE_NAMES = ("liquid3d", "liquid3d_lammps", "liquid2d", "smoke", "thermal_step3d", "poiseuille2d",
-              "couette2d", "reverse_poiseuille2d", "shear2d", "taylor_couette2d", "sedimentation3d", "dpd_water",
+              "couette2d", "reverse_poiseuille2d", "shear2d", "taylor_couette2d", "sedimentation3d", "suspension2d",
+              "dpd_water",
               "mdpd_slab", "water_microchannel")
 
 
@@ -38,7 +39,7 @@ FLOW_CASES = ("poiseuille2d", "couette2d", "reverse_poiseuille2d", "shear2d")
 #: the curved-wall cases
 CURVED_WALL_CASES = ("taylor_couette2d",)
 #: the cases with free rigid bodies (docs/colloids.md)
-BODY_CASES = ("sedimentation3d",)
+BODY_CASES = ("sedimentation3d", "suspension2d")
 #: the DPD-family cases (model.type = "dpd", "mdpd"; docs/dpd.md)
 DPD_CASES = ("dpd_water", "mdpd_slab")
 

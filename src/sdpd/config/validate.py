@@ -442,10 +442,11 @@ def _flow_checks(case, errors):
         if not curved and wall_layers(case) * s["spacing"] < rc * (1 - 1e-12):
             errors.append(CaseError(f"walls.layers: {w['layers']} layers of {s['spacing']:g} are thinner "
                                     f"than rc = {rc:g}; the fluid next to a wall would miss neighbours"))
-        if fl["shear_rate"] != 0.0:
+        if fl["shear_rate"] != 0.0 and w["type"] != "bodies":
             errors.append(CaseError("flow.shear_rate: Lees-Edwards shear needs a periodic box without "
-                                    "walls; with walls, move one (walls.velocity_hi, or a curved wall's "
-                                    "velocity / angular_velocity) for Couette flow"))
+                                    "walls (free rigid bodies are allowed); with walls, move one "
+                                    "(walls.velocity_hi, or a curved wall's velocity / angular_velocity) "
+                                    "for Couette flow"))
         if fl["forcing"] == "reverse_poiseuille":
             errors.append(CaseError("flow.forcing: reverse_poiseuille is the periodic flow without walls "
                                     "(docs/walls-and-flows.md); use \"uniform\" in a channel"))

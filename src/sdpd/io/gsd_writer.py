@@ -18,6 +18,13 @@ Conventions of the written frames:
   writer's ``fields`` leaves it out.
 * ``bonds/*`` and ``angles/*``: the state's topology (:mod:`sdpd.topology`), members as
   indices of the frame's id-sorted rows, with their types (OVITO draws the bonds).
+* ``log/particles/body`` and ``log/bodies/<quantity>``: with rigid bodies
+  (:class:`sdpd.boundaries.bodies.RigidSpheres`), each row's body index (-1 for fluid) and one
+  row per body of position (centred box, wrapped, with ``bodies/image``), orientation (unit
+  quaternion (s, x, y, z)), moment_inertia (principal moments), mass, velocity,
+  angular_velocity, angular_momentum, force and torque.  HOOMD keeps a rigid body as a central
+  particle with ``particles/body`` pointing at it; sdpd bodies have no central particle, so their
+  data are logged arrays, not HOOMD's rigid-body chunks.
 * ``log/sdpd/<quantity>``: the scalar thermo quantities of :meth:`sdpd.Simulation.thermo`
   (time, kT, P_total, ...), one float64 each, so ``gsd.hoomd.read_log`` gives time series.
 * ``log/units/length``, ``log/units/mass``, ``log/units/time``: in every frame of a run whose case
@@ -54,7 +61,9 @@ def make_frame(sim, thermo: bool = True, precision: str = "single", fields=None,
     ``fields``: None (all) or the names of the extra per-particle fields (``density`` and the
     ``state.extra`` names) to log under ``log/particles/``; positions, velocities, masses,
     types, images and ids are always written.  ``units``: None (reduced units) or the base
-    scales {"length": m, "mass": kg, "time": s}, written as ``log/units/<name>`` strings."""
+    scales {"length": m, "mass": kg, "time": s}, written as ``log/units/<name>`` strings.
+    Each of ``sim.drift_hooks`` adds its :meth:`sdpd.boundaries.base.DriftHook.frame_log`
+    arrays."""
     import gsd.hoomd
     st = sim.state
     order = st.sorted_by_id()
@@ -101,6 +110,9 @@ def make_frame(sim, thermo: bool = True, precision: str = "single", fields=None,
     for name in st.extra:
         if fields is None or name in fields:
             frame.log[f"particles/{name}"] = np.ascontiguousarray(particle_field(sim, name, order))
+    for hook in sim.drift_hooks:  # the boundaries' own arrays (rigid bodies: particles/body, bodies/*)
+        for key, value in hook.frame_log(sim, order).items():
+            frame.log[key] = np.ascontiguousarray(value)
     for name, symbol in _UNIT_SYMBOLS:
         if units:
             frame.log[f"units/{name}"] = f"{float(units[name]):.12g} {symbol}"
