@@ -65,6 +65,7 @@ sum_i x_i^a f_i^b of the forces the call added.
 """
 from __future__ import annotations
 
+import abc
 import math
 
 import numba as nb
@@ -73,7 +74,7 @@ import numpy as np
 from ..errors import SimulationError
 from ..physics import FASTMATH
 
-__all__ = ["HarmonicBond", "FENEBond", "HarmonicAngle", "BondOverstretched", "bond_forces",
+__all__ = ["BondedPotential", "HarmonicBond", "FENEBond", "HarmonicAngle", "BondOverstretched", "bond_forces",
            "angle_forces", "potential_from_dict"]
 
 _WCA_RC2 = 2.0 ** (1.0 / 3.0)   # (2^(1/6))^2: the WCA cut-off squared over sigma^2
@@ -81,16 +82,44 @@ _SIN_MIN = 1e-10                # sin theta below which an angle's force is set 
 
 
 class BondOverstretched(SimulationError):
-    """A FENE bond reached r >= R0 (its energy is infinite).  Attributes: ``bond`` (index in the
-    bond list), ``ids`` (the two particles' global ids, or rows when no ids were given),
-    ``r`` and ``r_max`` [length]."""
+    """A finitely extensible bond (FENE, worm-like) reached r >= its maximum (its energy is
+    infinite).  Attributes: ``bond`` (index in the bond list), ``ids`` (the two particles' global
+    ids, or rows when no ids were given), ``r`` and ``r_max`` [length]; ``step`` (the time step,
+    set by the simulation, else None)."""
 
-    def __init__(self, bond, ids, r, r_max, named_by="id"):
+    def __init__(self, bond, ids, r, r_max, named_by="id", kind="FENE", step=None):
         self.bond, self.ids, self.r, self.r_max = int(bond), (int(ids[0]), int(ids[1])), float(r), float(r_max)
+        self.named_by, self.kind, self.step = named_by, kind, step
+        at = "" if step is None else f" at step {int(step)}"
         super().__init__(
-            f"FENE bond {self.bond} between particles {named_by} {self.ids[0]} and {named_by} {self.ids[1]} "
-            f"is overstretched: r = {self.r:.6g} >= R0 = {self.r_max:.6g} (infinite energy; "
+            f"{kind} bond {self.bond} between particles {named_by} {self.ids[0]} and {named_by} {self.ids[1]} "
+            f"is overstretched{at}: r = {self.r:.6g} >= R0 = {self.r_max:.6g} (infinite energy; "
             f"too large a time step, or bonds longer than R0 in the initial configuration)")
+
+    def at_step(self, step) -> "BondOverstretched":
+        """The same error, naming the time step ``step``."""
+        return BondOverstretched(self.bond, self.ids, self.r, self.r_max, self.named_by, self.kind, step)
+
+
+class BondedPotential(abc.ABC):
+    """The interface of a bond or angle potential (one parameter set per type).
+
+    ``arity`` (2 for bonds, 3 for angles), ``n_types``, ``kind`` (a name for messages);
+    ``_loop(x, L, rows, types, f)`` adds the forces in list order and returns (energy, virial,
+    bad), bad the index of the first tuple without a finite energy (then nothing was added;
+    the potential has ``r_max``) or -1; ``to_dict()`` (with ``"type"``)."""
+
+    arity: int = 2
+    n_types: int = 1
+    kind: str = "bond"
+
+    @abc.abstractmethod
+    def _loop(self, x, L, rows, types, f):
+        """Add the forces; (energy [energy], virial (3, 3) [energy], bad index or -1)."""
+
+    @abc.abstractmethod
+    def to_dict(self) -> dict:
+        """Parameters with ``"type"`` (a key of the registry of :func:`potential_from_dict`)."""
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -125,7 +154,7 @@ def _require(owner, name, a, ok, what):
         raise ValueError(f"{owner}: {name} must be {what}, got {a.tolist()}")
 
 
-class HarmonicBond:
+class HarmonicBond(BondedPotential):
     """Harmonic bond U(r) = (k/2) (r - r0)^2 per bond type.
 
     Parameters
@@ -137,6 +166,7 @@ class HarmonicBond:
     """
 
     arity = 2
+    kind = "harmonic"
 
     def __init__(self, k, r0):
         self.k, self.r0 = _per_type("HarmonicBond", k=k, r0=r0)
@@ -154,7 +184,7 @@ class HarmonicBond:
         return f"HarmonicBond(k={self.k.tolist()}, r0={self.r0.tolist()})"
 
 
-class FENEBond:
+class FENEBond(BondedPotential):
     """FENE bond U = -(k/2) R0^2 ln(1 - (r/R0)^2), optionally plus the WCA core
     4 eps [(sigma/r)^12 - (sigma/r)^6] + eps for r < 2^(1/6) sigma (Kremer & Grest 1990).
 
@@ -171,6 +201,7 @@ class FENEBond:
     """
 
     arity = 2
+    kind = "FENE"
 
     def __init__(self, k, r_max, epsilon=0.0, sigma=1.0):
         self.k, self.r_max, self.epsilon, self.sigma = _per_type(
@@ -193,7 +224,7 @@ class FENEBond:
                 f"epsilon={self.epsilon.tolist()}, sigma={self.sigma.tolist()})")
 
 
-class HarmonicAngle:
+class HarmonicAngle(BondedPotential):
     """Harmonic bending U = (k/2) (theta - theta0)^2, theta the angle at the vertex j of (i, j, k).
 
     Parameters
@@ -205,6 +236,7 @@ class HarmonicAngle:
     """
 
     arity = 3
+    kind = "harmonic angle"
 
     def __init__(self, k, theta0):
         self.k, self.theta0 = _per_type("HarmonicAngle", k=k, theta0=theta0)
@@ -408,7 +440,7 @@ def _harmonic_angles(x, L, rows, atype, k, theta0, f):
 # ----------------------------------------------------------------------------- entry points
 def _prepare(potential, arity, x, L, rows, types, f, what):
     """Check and convert the arguments of a bonded call (every check raises)."""
-    if getattr(potential, "arity", None) != arity:
+    if not isinstance(potential, BondedPotential) or potential.arity != arity:
         raise TypeError(f"{what}: {potential!r} is not a {arity}-particle potential")
     x = np.ascontiguousarray(x, dtype=np.float64)
     if x.ndim != 2 or x.shape[1] != 3:
@@ -454,7 +486,7 @@ def bond_forces(potential, x, L, rows, bond_type, f, ids=None):
 
     Parameters
     ----------
-    potential : HarmonicBond or FENEBond
+    potential : a bond potential (HarmonicBond, FENEBond, WormLikeBond)
     x : (N, 3) float64
         Wrapped positions [length].
     L : (3,) or (5,) float
@@ -487,7 +519,7 @@ def bond_forces(potential, x, L, rows, bond_type, f, ids=None):
         r = math.sqrt(float(d @ d))
         named = (a, b) if ids is None else (np.asarray(ids)[a], np.asarray(ids)[b])
         raise BondOverstretched(bad, named, r, potential.r_max[bond_type[bad]],
-                                named_by="row" if ids is None else "id")
+                                named_by="row" if ids is None else "id", kind=potential.kind)
     return float(e), W
 
 

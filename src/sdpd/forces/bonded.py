@@ -13,10 +13,11 @@ columns ``E_bond``, ``P_bond`` / ``E_angle``, ``P_angle``).  A Lees-Edwards box 
 from __future__ import annotations
 
 from .base import Force, register_force
-from .bond_potentials import (FENEBond, HarmonicAngle, HarmonicBond, angle_forces, bond_forces,
-                              potential_from_dict)
+from .bond_potentials import (BondedPotential, BondOverstretched, FENEBond, HarmonicAngle, HarmonicBond,
+                              angle_forces, bond_forces, potential_from_dict)
+from .wormlike import WormLikeBond
 
-__all__ = ["BondForce", "AngleForce", "HarmonicBond", "FENEBond", "HarmonicAngle"]
+__all__ = ["BondForce", "AngleForce", "HarmonicBond", "FENEBond", "WormLikeBond", "HarmonicAngle"]
 
 
 class _TopologyForce(Force):
@@ -24,7 +25,7 @@ class _TopologyForce(Force):
     _kernel = None
 
     def __init__(self, potential, name=None):
-        if getattr(potential, "arity", None) != (2 if self.group == "bonds" else 3):
+        if not isinstance(potential, BondedPotential) or potential.arity != (2 if self.group == "bonds" else 3):
             raise TypeError(f"{type(self).__name__}: {type(potential).__name__} is not a potential of "
                             f"{self.group}")
         self.potential = potential
@@ -44,7 +45,10 @@ class _TopologyForce(Force):
         ids = topo.ids(self.group)
         rows = st.rows_of(ids)
         L = sim.box_vector()
-        e, w = type(self)._kernel(self.potential, st.x, L, rows, topo.types(self.group), f, ids=st.id)
+        try:
+            e, w = type(self)._kernel(self.potential, st.x, L, rows, topo.types(self.group), f, ids=st.id)
+        except BondOverstretched as err:
+            raise err.at_step(sim.step) from None
         self.energy = e
         self.virial = w if want_virial else None
 
@@ -58,7 +62,7 @@ class _TopologyForce(Force):
 
 @register_force("bond_force")
 class BondForce(_TopologyForce):
-    """Forces of the ``"bonds"`` group with a bond potential (HarmonicBond, FENEBond)."""
+    """Forces of the ``"bonds"`` group with a bond potential (HarmonicBond, FENEBond, WormLikeBond)."""
     group = "bonds"
     _kernel = staticmethod(bond_forces)
 

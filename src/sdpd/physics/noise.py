@@ -22,7 +22,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["step_key", "pair_hash", "pair_key", "subkey", "uniform3", "gaussian3", "normal3", "pair_sign", "NOISE_DISTRIBUTIONS",
+__all__ = ["step_key", "pair_hash", "pair_key", "particle_hash", "subkey", "uniform3", "gaussian3", "normal3", "pair_sign", "NOISE_DISTRIBUTIONS",
            "sample_pair_numbers"]
 
 NOISE_DISTRIBUTIONS = {"uniform": 0, "gaussian": 1}
@@ -79,6 +79,13 @@ def pair_key(seed, step, id_i, id_j, stream):
     ``pair_hash(step_key(seed, step, stream), id_i, id_j)``.
     """
     return pair_hash(step_key(seed, step, stream), id_i, id_j)
+
+
+@nb.njit(**_jit)
+def particle_hash(skey, id_i):
+    """Key of one particle from a step key, for per-particle noise (a thermostat's): a pure
+    function of (seed, step, stream, id), combined otherwise than the pairs' keys."""
+    return _mix(_mix(skey ^ (np.uint64(id_i) * _GOLD)) ^ _M1)
 
 
 _SUB = np.uint64(0xD1B54A32D192ED03)
