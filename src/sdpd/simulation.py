@@ -395,7 +395,13 @@ class Simulation:
             out["Pyx"] = float(total[1, 0])
         for force in self.forces:
             if force.virial is not None:
-                out[f"P_{force.name}"] = float(np.trace(np.asarray(force.virial)[:D, :D]) / (D * V))
+                w = np.asarray(force.virial)
+                out[f"P_{force.name}"] = float(np.trace(w[:D, :D]) / (D * V))
+                # its shear and normal components (a chain's stress: sigma_p = -P_bond, so the
+                # polymer shear stress is -Pxy_bond and N1 = Pyy_bond - Pxx_bond; docs/polymers.md)
+                out[f"Pxy_{force.name}"] = float(w[0, 1] / V)
+                out[f"Pxx_{force.name}"] = float(w[0, 0] / V)
+                out[f"Pyy_{force.name}"] = float(w[1, 1] / V)
             if force.energy is not None:
                 out[f"E_{force.name}"] = float(force.energy)
         out["P_eos_mean"] = float(np.mean(self.model.pressures(st, self.engine.d)))

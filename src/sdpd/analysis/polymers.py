@@ -18,7 +18,12 @@ interaction) each mode is an independent Ornstein-Uhlenbeck process,
     <X_p,a^2> = k_BT / (2 N k lambda_p)   per component,     <X_p(t) . X_p(0)> / <X_p^2> = exp(-t / tau_p),
     tau_p = zeta / (k lambda_p)  ->  zeta N^2 / (k pi^2 p^2)   (p << N)
 
-(:func:`rouse_mode_amplitude`, :func:`rouse_relaxation_time`).  For a chain with excluded volume
+(:func:`rouse_mode_amplitude`, :func:`rouse_relaxation_time`).  With the beads' mass m the
+mode is a damped oscillator, m X'' = -zeta X' - k lambda_p X + noise, and its autocorrelation is
+no longer one exponential, but its integral is still the same time: integral of C_p(t) dt over
+t > 0 = zeta / (k lambda_p) for any m (the sum of the two decay times' product rule:
+(r+ + r-)/(r+ r-) = (zeta/m)/(k lambda_p/m)), so :func:`integral_time` measures tau_p without an
+inertial correction.  For a chain with excluded volume
 the amplitudes and times scale as (N/p)^(1+2 nu) (Rouse) and, with hydrodynamic interaction in
 a solvent, tau_p ~ eta (R_e/p^nu)^3 / k_BT, i.e. (N/p)^(3 nu) (Zimm; Doi & Edwards Sec. 4.2).
 :func:`relaxation_time` reads tau from a measured autocorrelation.
@@ -30,20 +35,30 @@ import math
 import numpy as np
 
 __all__ = ["chain_positions", "radius_of_gyration_sq", "end_to_end", "rouse_modes", "mode_autocorrelation",
-           "relaxation_time", "rouse_mode_amplitude", "rouse_relaxation_time", "bond_lengths", "bond_angles",
+           "relaxation_time", "integral_time", "rouse_mode_amplitude", "rouse_relaxation_time", "bond_lengths", "bond_angles",
            "scaling_exponent"]
 
 
 def chain_positions(x, L, dim=3):
     """Continuous chains from positions ``x`` (n_chains, n_beads, 3) [length] in any periodic images:
-    bead 0 stays, each next bead is its predecessor plus the minimum-image bond vector (box
-    edges ``L``; ``dim`` periodic axes).  Bonds must be shorter than half the box."""
+    bead 0 stays, each next bead is its predecessor plus the minimum-image bond vector.  ``L``:
+    the box edges, or the Lees-Edwards 5-vector (L_x, L_y, L_z, delta, ...) of
+    ``Simulation.box_vector()``, whose y images shift x by delta; ``dim`` periodic axes.  Bonds
+    must be shorter than half the box."""
     x = np.asarray(x, dtype=float)
     if x.ndim != 3 or x.shape[2] != 3:
         raise ValueError(f"chain_positions: x must have shape (n_chains, n_beads, 3), got {x.shape}")
-    L = np.asarray(L, dtype=float)[:dim]
+    L = np.asarray(L, dtype=float).ravel()
     b = np.diff(x, axis=1)
-    b[..., :dim] -= L * np.round(b[..., :dim] / L)
+    if L.size >= 5:
+        sy = np.round(b[..., 1] / L[1])
+        b[..., 1] -= sy * L[1]
+        b[..., 0] -= sy * L[3]
+        axes = [0, 2] if dim == 3 else [0]
+    else:
+        axes = list(range(dim))
+    for a in axes:
+        b[..., a] -= L[a] * np.round(b[..., a] / L[a])
     out = np.empty_like(x)
     out[:, 0] = x[:, 0]
     out[:, 1:] = x[:, :1] + np.cumsum(b, axis=1)
@@ -118,6 +133,20 @@ def relaxation_time(C, dt, window=(0.8, 0.2)):
         raise ValueError(f"relaxation_time: fewer than 3 samples with {lo} <= C <= {hi}; sample more finely")
     slope = np.polyfit(k * dt, np.log(C[k]), 1)[0]
     return -1.0 / slope
+
+
+def integral_time(C, dt, cutoff=0.05, window=(0.8, 0.2)):
+    """The integral of an autocorrelation C (C[0] = 1) sampled every ``dt`` [time]: the trapezoid
+    rule up to the first sample below ``cutoff``, plus the exponential tail C(t_c) tau beyond it,
+    tau from :func:`relaxation_time` over ``window``.  ValueError if C never falls below cutoff."""
+    C = np.asarray(C, dtype=float)
+    below = np.flatnonzero(C < cutoff)
+    if below.size == 0:
+        raise ValueError(f"integral_time: C does not fall below {cutoff} within {C.size} samples; "
+                         f"give more lags")
+    end = int(below[0])
+    head = dt * (0.5 * C[0] + C[1:end].sum() + 0.5 * C[end])
+    return float(head + C[end] * relaxation_time(C, dt, window))
 
 
 def rouse_mode_amplitude(N, k, kT, p):

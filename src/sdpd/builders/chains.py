@@ -52,6 +52,46 @@ class Chains:
             raise ValueError("Chains: a particle id appears twice")
         self.ids = np.ascontiguousarray(ids, dtype=np.int64)
 
+    @classmethod
+    def from_state(cls, state: State) -> "Chains":
+        """The linear chains of ``state``: its ``molecule`` field groups the beads, its bonds
+        between beads of one molecule order them (from the end with the lower id).  ValueError
+        if a molecule is not one unbranched chain, or if the chains differ in length."""
+        if MOLECULE_FIELD.name not in state.extra:
+            raise ValueError("Chains.from_state: the state has no 'molecule' field")
+        mol = np.empty(int(state.id.max()) + 1, np.int64)
+        mol[state.id] = state.extra[MOLECULE_FIELD.name]
+        bonds = state.topology.ids("bonds")
+        mb = mol[bonds]
+        inner = bonds[(mb[:, 0] == mb[:, 1]) & (mb[:, 0] >= 0)]
+        molecules = np.unique(mol[state.id][mol[state.id] >= 0])
+        chains = []
+        for m in molecules:
+            b = inner[mol[inner[:, 0]] == m]
+            members = np.unique(b) if b.size else np.zeros(0, np.int64)
+            n_members = int(np.count_nonzero(mol[state.id] == m))
+            if members.size != n_members or b.shape[0] != n_members - 1:
+                raise ValueError(f"Chains.from_state: molecule {int(m)} is not one linear chain "
+                                 f"({n_members} particles, {b.shape[0]} bonds among them)")
+            nbr = {int(i): [] for i in members}
+            for i, j in b:
+                nbr[int(i)].append(int(j))
+                nbr[int(j)].append(int(i))
+            ends = sorted(i for i, v in nbr.items() if len(v) == 1)
+            if len(ends) != 2 or any(len(v) > 2 for v in nbr.values()):
+                raise ValueError(f"Chains.from_state: molecule {int(m)} is branched or a ring")
+            walk, prev = [ends[0]], -1
+            while len(walk) < n_members:
+                nxt = [j for j in nbr[walk[-1]] if j != prev]
+                prev = walk[-1]
+                walk.append(nxt[0])
+            chains.append(walk)
+        if not chains:
+            raise ValueError("Chains.from_state: the state has no chains")
+        if len({len(c) for c in chains}) != 1:
+            raise ValueError("Chains.from_state: the chains differ in length")
+        return cls(np.array(chains, dtype=np.int64))
+
     @property
     def n_chains(self) -> int:
         return int(self.ids.shape[0])

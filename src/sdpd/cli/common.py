@@ -47,6 +47,10 @@ OUTPUTS = {
                           "u_theta_exact = the Taylor-Couette profile where it applies",
     "temperature_profile.csv": "with [thermal] profile_bins > 0: particle temperature T_i and kinetic "
                                "temperature per slab along x at the end of the run",
+    "bodies.csv": "with free rigid bodies: one row per body every walls.force_period steps (position, "
+                  "velocity, orientation, angular velocity, force, torque)",
+    "chains.csv": "with [chains]: one row per chain every chains.log_period steps (R_g^2, end-to-end "
+                  "vector, longest bond, first Rouse mode)",
 }
 
 

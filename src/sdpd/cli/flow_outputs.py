@@ -21,6 +21,14 @@ def flow_operations(case, sim, out):
     ops = {"profile": None, "walls": None, "torques": None}
     if "profile" not in case:
         return ops
+    chains = case.get("chains", {})
+    if chains.get("number", 0) > 0 and chains["log_period"] > 0:  # polymer chains: chains.csv
+        from ..builders.chains import Chains
+        from ..io.chain_log import ChainLogger
+        log = ChainLogger(Chains.from_state(sim.state), period=chains["log_period"],
+                          filename=os.path.join(out, "chains.csv"))
+        sim.loggers.append(log)
+        ops["chains"] = log
     bodies = getattr(sim, "bodies", None)
     if bodies is not None:  # free rigid bodies: their state (kept in checkpoints) and bodies.csv
         from ..boundaries.bodies import RigidBodyLogger
@@ -102,6 +110,14 @@ def finish_flow_operations(case, sim, out, ops, log, say):
         if op is not None:
             op.close()
     summary.update(_mean_wall_loads(sim, ops, log))
+    chains = ops.get("chains")
+    if chains is not None:
+        chains.close()
+        got = chains.summary()
+        summary.update(got)
+        if got:
+            log.event(f"chains over steps >= {got['chain_samples_from_step']}: <R_g^2> = {got['chain_Rg2']:.5g}, "
+                      f"<R_e^2> = {got['chain_Re2']:.5g}; longest bond over the run {got['chain_bond_max']:.4g}")
     bodies = ops.get("bodies_state")
     if bodies is not None:
         if ops.get("bodies") is not None:

@@ -1,6 +1,6 @@
 """Building the :class:`sdpd.Simulation` a validated case describes (state, EOS, kernel, model,
 integrator); curved-wall cases (``walls.type = "curved"``) are handed to :mod:`sdpd.config.curved`,
-other [walls] / [flow] cases to :mod:`sdpd.config.flows`, the DPD family (``model.type = "dpd"``,
+other [walls] / [flow] cases to :mod:`sdpd.config.flows` ([chains]: :mod:`sdpd.config.chains`), the DPD family (``model.type = "dpd"``,
 ``"mdpd"``, ``"dpde"``) to :mod:`sdpd.config.dpd_family`.
 """
 from __future__ import annotations
@@ -96,15 +96,15 @@ def _build_simulation(case: dict):
             return build_curved_simulation(case, kernel, eos)
         if has_flow(case):  # [walls] / [flow]: docs/walls-and-flows.md
             stage = "walls" if case["walls"]["type"] != "none" else "flow"
-            return build_flow_simulation(case, kernel, eos)
+            return _with_chains(case, build_flow_simulation(case, kernel, eos))
         th = case.get("thermal", {"enabled": False})
         if th["enabled"]:
             model, integ = _thermal_model(case, kernel, eos, state)
         else:
             model, integ = isothermal_model(case, kernel, eos, spacing)
         stage = "system"
-        return Simulation(state, model, integ, seed=case["seed"], skin=case["neighbors"]["skin"],
-                          dt_policy=i["dt_policy"])
+        return _with_chains(case, Simulation(state, model, integ, seed=case["seed"],
+                                             skin=case["neighbors"]["skin"], dt_policy=i["dt_policy"]))
     except TimeStepError as exc:
         msg = str(exc).split("; reduce dt")[0]
         raise CaseError(f"integrator.dt: {msg}; reduce integrator.dt, or set integrator.dt_policy = "
@@ -113,6 +113,14 @@ def _build_simulation(case: dict):
         raise
     except ValueError as exc:
         raise CaseError(f"{stage}: {exc}") from None
+
+
+def _with_chains(case, sim):
+    """``sim`` with the case's [chains] grown, bonded and their forces added (sdpd.config.chains)."""
+    from .chains import add_chains, has_chains
+    if has_chains(case):
+        add_chains(case, sim)
+    return sim
 
 
 def _thermal_model(case, kernel, eos, state):

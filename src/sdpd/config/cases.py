@@ -9,7 +9,8 @@ incompressible liquid); kinematic viscosity nu = eta/rho0 = 1; dt is 0.4 of the 
 of LAMMPS's ``pair_style sdpd/taitwater/isothermal`` (Lucy kernel, rc = 3 Delta): with that
 kernel the liquid pairs (docs/io.md, "Pairing"), which the run reports as a warning.
 ``thermal_step3d`` is non-isothermal SDPD (docs/thermal.md); the flow and curved-wall cases are
-described in docs/walls-and-flows.md.  ``dpd_water`` is Groot & Warren's DPD water (rho = 3, a = 25,
+described in docs/walls-and-flows.md, the bodies in docs/colloids.md, the polymer chains
+(``polymer3d``, ``polymer_shear2d``) in docs/polymers.md.  ``dpd_water`` is Groot & Warren's DPD water (rho = 3, a = 25,
 gamma = 4.5, dt = 0.04, lambda = 0.65) and ``mdpd_slab`` Warren's many-body DPD liquid (A = -40,
 B = 25, r_d = 0.75) as a slab between two free surfaces (docs/dpd.md).
 """
@@ -17,14 +18,15 @@ from __future__ import annotations
 
 from importlib import resources
 
-__all__ = ["CASES", "DEFAULT_CASE", "FLOW_CASES", "CURVED_WALL_CASES", "BODY_CASES", "DPD_CASES", "case_text", "case_summary"]
+__all__ = ["CASES", "DEFAULT_CASE", "FLOW_CASES", "CURVED_WALL_CASES", "BODY_CASES", "POLYMER_CASES", "DPD_CASES",
+           "case_text", "case_summary"]
 
 DEFAULT_CASE = "liquid3d"
 
 #: the built-in cases in the order ``sdpd cases`` lists them (each is ``builtin/NAME.toml``)
 CASE_NAMES = ("liquid3d", "liquid3d_lammps", "liquid2d", "smoke", "thermal_step3d", "poiseuille2d",
               "couette2d", "reverse_poiseuille2d", "shear2d", "taylor_couette2d", "sedimentation3d", "suspension2d",
-              "dpd_water",
+              "polymer3d", "polymer_shear2d", "dpd_water",
               "mdpd_slab", "water_microchannel")
 
 
@@ -40,6 +42,8 @@ FLOW_CASES = ("poiseuille2d", "couette2d", "reverse_poiseuille2d", "shear2d")
 CURVED_WALL_CASES = ("taylor_couette2d",)
 #: the cases with free rigid bodies (docs/colloids.md)
 BODY_CASES = ("sedimentation3d", "suspension2d")
+#: the polymer cases (docs/polymers.md)
+POLYMER_CASES = ("polymer3d", "polymer_shear2d")
 #: the DPD-family cases (model.type = "dpd", "mdpd"; docs/dpd.md)
 DPD_CASES = ("dpd_water", "mdpd_slab")
 

@@ -213,6 +213,26 @@ SCHEMA = {
                           "(docs/walls-and-flows.md); 0 = ordinary periodic box", "1/time"),
         "initial_shear": Key("bool", True, "with shear_rate: start from u_x = shear_rate (y - L_y/2)"),
     },
+    "chains": {
+        "number": Key("int", 0, "polymer chains grown as self-avoiding walks over the fluid lattice; their "
+                      "particles become the beads, bonded along the chain (docs/polymers.md); 0 = none",
+                      minimum=0),
+        "beads": Key("int", 16, "beads per chain", minimum=2),
+        "bond": Key("str", "fene", "the spring between consecutive beads: fene = -(k/2) r_max^2 ln(1 - "
+                    "(r/r_max)^2), harmonic = (k/2)(r - r0)^2, wormlike = Marko-Siggia with model.kT, "
+                    "persistence_length and contour length r_max", choices=("fene", "harmonic", "wormlike")),
+        "k": Key("float", 1.0, "spring constant (fene, harmonic)", "energy/length^2", minimum=0),
+        "r_max": Key("float", 2.0, "maximum bond length: FENE R0, the worm-like contour length (must "
+                     "exceed the lattice spacing)", "length", minimum=0, exclusive=True),
+        "r0": Key("float", 0.0, "rest length of the harmonic spring", "length", minimum=0),
+        "persistence_length": Key("float", 1.0, "persistence length p of the worm-like spring", "length",
+                                  minimum=0, exclusive=True),
+        "angle_k": Key("float", 0.0, "bending constant of the harmonic angle (k/2)(theta - theta0)^2 at "
+                       "each inner bead; 0 = no angles", "energy", minimum=0),
+        "theta0": Key("float", 3.141592653589793, "rest angle in radians (pi = straight)", minimum=0),
+        "log_period": Key("int", 100, "steps between rows of chains.csv (per chain: R_g^2, end-to-end "
+                          "vector, longest bond, first Rouse mode); 0 = none", minimum=0),
+    },
     "profile": {
         "bins": Key("int", 0, "slabs along y of the profile written to profile.csv at the end "
                     "(density, velocity, temperature, kinetic stress, errors; vx_exact where the "
@@ -267,7 +287,7 @@ SCHEMA = {
 #: the pair models of [model] type
 MODEL_TYPES = ("sdpd", "dpd", "mdpd", "dpde")
 #: the tables of SDPD models only; a DPD-family case (model.type dpd, mdpd, dpde) has none of them
-SDPD_ONLY_TABLES = ("eos", "kernel", "thermal", "walls", "flow", "profile")
+SDPD_ONLY_TABLES = ("eos", "kernel", "thermal", "walls", "flow", "chains", "profile")
 
 _DPD_KT = Key("float", 1.0, "k_B T of the thermostat (0 = no random force); also the initial "
               "Maxwell-Boltzmann temperature", "energy", minimum=0)

@@ -397,6 +397,7 @@ def _cross_checks(case, errors):
     _thermal_checks(case, errors)
     _physical_checks(case, errors, lat_dim)
     _flow_checks(case, errors)
+    _chain_checks(case, errors)
     _common_checks(case, errors)
     if m["zeta"] > (D + 2) * m["eta"] / D:
         errors.append(CaseError(f"model.zeta: {m['zeta']:g} exceeds (D+2) eta / D = "
@@ -404,6 +405,19 @@ def _cross_checks(case, errors):
                                 f"- zeta would be negative (docs/model.md)"))
 
 
+
+
+def _chain_checks(case, errors):
+    """[chains] against the rest of the case (docs/polymers.md)."""
+    from .chains import check_chains, has_chains
+    if not has_chains(case):
+        return
+    s = case["system"]
+    box, n = None, None
+    if s["lattice"] in _LATTICE_DIM and isinstance(s["n"], (int, list)) and (
+            not isinstance(s["n"], list) or len(s["n"]) == _LATTICE_DIM[s["lattice"]]):
+        n, box = lattice_box(s["lattice"], s["n"], s["spacing"])[:2]
+    check_chains(case, errors, box, n)
 
 
 def _thermal_checks(case, errors):
