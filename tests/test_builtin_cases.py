@@ -296,11 +296,73 @@ def check_suspension(name, tmp_path):
     assert drift < 1e-10 * summary["N"] * gdot * L, drift
 
 
+def _chain_outputs(name, out, summary):
+    """What every chain case must show: chains.csv has a row per chain per log period, no bond
+    ever came near R0 (below 0.9 R0), the run summary names the chains, and the last GSD frame
+    carries the bonds (OVITO draws them) with the beads typed "bead"."""
+    import gsd.hoomd
+    case = _case(name)
+    c = case["chains"]
+    rows = np.genfromtxt(out / "chains.csv", delimiter=",", names=True)
+    frames = case["integrator"]["steps"] // c["log_period"] + 1
+    assert rows.shape[0] == frames * c["number"]
+    assert set(np.unique(rows["chain"])) == set(range(c["number"]))
+    assert rows["bond_max"].max() < 0.9 * c["r_max"], rows["bond_max"].max()
+    assert np.all(rows["Rg2"] > 0) and summary["chains"] == c["number"]
+    assert summary["chain_bond_max"] == pytest.approx(rows["bond_max"].max())
+    with gsd.hoomd.open(str(out / "trajectory.gsd")) as traj:
+        frame = traj[-1]
+    assert frame.bonds.N == c["number"] * (c["beads"] - 1)
+    bead = frame.particles.types.index("bead")
+    assert np.all(frame.particles.typeid[frame.bonds.group.ravel()] == bead)
+    assert np.count_nonzero(frame.particles.typeid == bead) == c["number"] * c["beads"]
+    return case, rows
+
+
+def check_polymer(name, tmp_path):
+    """One FENE chain of 32 beads in the 3D SDPD solvent, 2,000 steps: the liquid's checks (kT
+    within its block error, momentum at round-off, no pairing), the chain outputs, and the chain
+    neither collapses nor stretches: <R_g^2> over the second half lies between a compact
+    globule's (3/5)(3N/(4 pi))^(2/3) (beads at the solvent's density; 2.3) and a straight rod's
+    N^2/12 (85); measured 6.2."""
+    out, summary = _run(name, tmp_path)
+    case, rows = _chain_outputs(name, out, summary)
+    kT = case["model"]["kT"]
+    cols = thermo_columns(out)
+    assert_temperature(cols, kT, name)
+    assert_momentum_conserved(cols, math.sqrt(summary["N"] * kT), name)
+    assert summary["pairing"]["paired_fraction"] < 0.01
+    N = case["chains"]["beads"]
+    assert 0.6 * (3 * N / (4 * math.pi)) ** (2 / 3) < summary["chain_Rg2"] < N ** 2 / 12.0
+
+
+def check_polymer_shear(name, tmp_path):
+    """Four FENE chains of 16 beads in the 2D solvent under Lees-Edwards shear 0.05, 1,500 steps
+    (strain 1.5): the fluid's kT about the shear profile within its block error, no pairing, the
+    chain outputs, the momentum changing only by the Lees-Edwards wraps (each crossing of the
+    sheared boundary shifts a particle's v_x by gamma-dot L_y: the change of px_all is a whole
+    multiple of gamma-dot L_y m, to 1e-9), and the chains' stress over the second half has the
+    sign of a stretched, flow-aligned polymer: sigma_xy = -Pxy_bond > 0 and N1 = Pyy_bond -
+    Pxx_bond > 0, each by more than 5 block errors (measured 18 and 6)."""
+    out, summary = _run(name, tmp_path)
+    case, rows = _chain_outputs(name, out, summary)
+    cols = thermo_columns(out)
+    assert_temperature(cols, case["model"]["kT"], name)
+    assert summary["pairing"]["paired_fraction"] < 0.01
+    gdot, Ly = case["flow"]["shear_rate"], case["system"]["n"][1] * case["system"]["spacing"]
+    wraps = (cols["px_all"] - cols["px_all"][0]) / (gdot * Ly)
+    assert np.abs(wraps - np.round(wraps)).max() < 1e-9
+    half = len(cols["Pxy_bond"]) // 2
+    for series in (-cols["Pxy_bond"][half:], cols["Pyy_bond"][half:] - cols["Pxx_bond"][half:]):
+        mean, err = mean_and_error(series)
+        assert mean > 5 * err, (mean, err)
+
+
 CHECKS = {"liquid2d": check_liquid, "smoke": check_liquid, "thermal_step3d": check_thermal_step,
           "poiseuille2d": check_poiseuille, "couette2d": check_couette,
           "reverse_poiseuille2d": check_reverse_poiseuille, "shear2d": check_shear,
           "taylor_couette2d": check_taylor_couette, "sedimentation3d": check_sedimentation,
-          "suspension2d": check_suspension,
+          "suspension2d": check_suspension, "polymer3d": check_polymer, "polymer_shear2d": check_polymer_shear,
           "dpd_water": check_dpd_water,
           "mdpd_slab": check_mdpd_slab}
 

@@ -14,6 +14,11 @@ Layout of the written file (particle group ``all``; D = dimension)::
     /particles/all/mass, density, <extra>   step, time, value (T, N)   (float64)
     /observables/<quantity>    step, time, value (T,)   every scalar of sim.thermo()
     /parameters/sdpd           attrs model, integrator (JSON), seed, type_names
+    /connectivity/bonds, angles   with a topology (sdpd.topology): Integer (M, 2) / (M, 3), the
+                               members' global ids (the values of /particles/all/id), attrs
+                               particles_group (a reference to /particles/all), type_names;
+                               <group>_type (M,) int32 the tuple types (H5MD 1.1, proposals 101
+                               and 103: tuples of particles in the root connectivity group)
 
 With the internal units' SI base scales (``units``, from a case's ``[units]`` table) the file
 uses the H5MD 1.1 units module: ``/h5md/modules/units`` (attrs version = [1, 0], system = "SI")
@@ -180,6 +185,15 @@ class H5MDWriter(FileOperation):
                 pass
         p.attrs["seed"] = np.uint64(sim.seed)
         p.attrs["type_names"] = np.array([t.encode() for t in st.type_names])
+        topo = st.topology
+        for group in topo.groups():  # the topology is fixed during a run: written once
+            if f"connectivity/{group}" in f:
+                continue
+            c = f.require_group("connectivity")
+            d = c.create_dataset(group, data=topo.ids(group))
+            d.attrs["particles_group"] = f["particles/all"].ref
+            d.attrs["type_names"] = np.array([t.encode() for t in topo.type_names(group)])
+            c.create_dataset(f"{group}_type", data=topo.types(group))
 
     def _unit(self, dims):
         """The H5MD unit string of one internal unit of ``dims`` ({length, mass, time} powers)."""
