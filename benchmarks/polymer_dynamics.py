@@ -23,7 +23,7 @@ the chains (each chain's modes are independent of the others' in the bath; in th
 hydrodynamic coupling of dilute chains is weak).  Theory: Rouse x = 1 + 2 nu, Zimm x = 3 nu, with
 nu = 0.5 (ideal chain: the bath) or the Flory exponent of the measured R_g (the solvent).  The
 Zimm prefactor: tau_1 kT / (eta R_e^3) against 1/sqrt(3 pi) = 0.326 for the Gaussian chain with
-pre-averaged hydrodynamic interaction (Doi & Edwards 1986, Eq. 4.163, with R_e^2 = N b^2),
+pre-averaged hydrodynamic interaction (Doi & Edwards 1986, Sec. 4.2, with R_e^2 = N b^2),
 without a periodic-box correction (R_e/L is reported).  Writes
 benchmarks/results/polymer-dynamics-<date>.json.  One numba thread per run.
 """

@@ -323,3 +323,75 @@ def test_observables_of_known_shapes():
     a, err = P.scaling_exponent([8, 16, 32, 64], [8 ** 1.2, 16 ** 1.2, 32 ** 1.2, 64 ** 1.2],
                                 [1.0, 1.0, 1.0, 1.0])
     assert a == pytest.approx(1.2)
+
+
+def test_bath_chains_with_wormlike_springs_restart_bit_for_bit(tmp_path):
+    """A checkpoint of chains with worm-like bonds, angles and the Langevin bath restarts into the
+    same trajectory as the uninterrupted run, the molecule field included."""
+    box = sdpd.Box((15.0, 15.0, 15.0))
+    x, chains = random_walk_chains(box, 8, 10, 0.8, min_distance=0.7, seed=6)
+    st = sdpd.State(box, x, v=np.random.default_rng(6).normal(size=x.shape))
+    chains.apply(st, angles=True)
+    forces = [BondForce(WormLikeBond(kT=1.0, persistence_length=0.5, r_max=2.0)),
+              AngleForce(HarmonicAngle(k=1.0, theta0=math.pi))]
+    sim = _bath_sim(st, forces, dt=0.005, gamma=[2.0, 1.0])   # per type: A (unused) and bead
+    sim.run(50)
+    path = tmp_path / "ck.h5"
+    sdpd.io.save_checkpoint(sim, path)
+    back = sdpd.io.load_checkpoint(path)
+    assert [type(f) for f in back.forces] == [BondForce, AngleForce, LangevinForce]
+    sim.run(60)
+    back.run(60)
+    assert np.array_equal(sim.state.x, back.state.x) and np.array_equal(sim.state.v, back.state.v)
+    assert np.array_equal(back.state.extra["molecule"][np.argsort(back.state.id)],
+                          sim.state.extra["molecule"][np.argsort(sim.state.id)])
+
+
+def _ideal_chain_rg2(N, tau_multiples, seed):
+    """<R_g^2> of FENE chains (k = 3, R0 = 3, kT = 1; no pair force, no angles: ideal) in the bath
+    (zeta = 0.5), 1024 / N chains, sampled every tau_1 / 2 for ``tau_multiples`` tau_1 after 3 tau_1
+    (tau_1 = zeta / (k_eff lambda_1), k_eff = 3.5 the spring's mean stiffness): the mean and its
+    standard error from the spread over the (independent) chains."""
+    nc = max(8, 1024 // N)
+    L = 3.0 * N ** 0.6 * nc ** (1 / 3) + 10
+    box = sdpd.Box((L, L, L))
+    x, chains = random_walk_chains(box, nc, N, 0.97, seed=seed)
+    st = sdpd.State(box, x, v=np.random.default_rng(seed).normal(size=x.shape))
+    chains.apply(st)
+    sim = _bath_sim(st, [BondForce(FENEBond(k=3.0, r_max=3.0))], dt=0.02, gamma=0.5, seed=seed)
+    tau1 = 0.5 / (3.5 * 4 * math.sin(math.pi / (2 * N)) ** 2)
+    every = max(1, int(0.5 * tau1 / 0.02))
+    sim.run(6 * every)
+    rg2 = []
+    for _ in range(int(2 * tau_multiples)):
+        sim.run(every)
+        rg2.append(P.radius_of_gyration_sq(P.chain_positions(st.x[st.rows_of(chains.ids)], st.box.L)))
+    per_chain = np.mean(rg2, axis=0)
+    return per_chain.mean(), per_chain.std(ddof=1) / math.sqrt(nc)
+
+
+def _check_ideal_scaling(Ns, tau_multiples):
+    """Each <R_g^2> against the exact <b^2>(N^2 - 1)/(6N) of a chain of independent FENE bonds
+    (<b^2> from the Boltzmann integral) within 4 standard errors, and nu from R_g ~ N^nu within
+    0.03 of 1/2 with an error below 0.015 (so that the test resolves it)."""
+    w = lambda r: r * r * (1 - (r / 3.0) ** 2) ** 13.5       # r^2 exp(-U_FENE/kT), k R0^2 / 2 = 13.5
+    b2 = quad(lambda r: r * r * w(r), 0, 3)[0] / quad(w, 0, 3)[0]
+    means, errs = [], []
+    for N in Ns:
+        m, e = _ideal_chain_rg2(N, tau_multiples, seed=N)
+        exact = b2 * (N * N - 1) / (6 * N)
+        assert abs(m - exact) < 4 * e, (N, m, exact, e)
+        means.append(m)
+        errs.append(e)
+    nu, nu_err = P.scaling_exponent(Ns, np.sqrt(means), 0.5 * np.array(errs) / np.sqrt(means))
+    assert abs(nu - 0.5) < 0.03 and nu_err < 0.015, (nu, nu_err)
+
+
+def test_ideal_chains_have_random_walk_statistics():
+    """N = 8, 16, 32 over 20 tau_1 each (measured nu = 0.504 +- 0.010)."""
+    _check_ideal_scaling([8, 16, 32], 20)
+
+
+@pytest.mark.slow
+def test_ideal_chains_have_random_walk_statistics_from_8_to_64_beads():
+    _check_ideal_scaling([8, 16, 32, 64], 40)

@@ -144,6 +144,10 @@ FAMILIES = {
                                                  "--set", "model.kT=0.01", "--set", "output.trajectory_period=10")),
     "lees_edwards": ("shear2d", 40, [17], ("--set", "output.thermo_period=5", "--set", "profile.period=3",
                                            "--set", "model.kT=0.1")),
+    "chains": ("polymer3d", 40, [17], ("--set", "output.thermo_period=5", "--set", "chains.log_period=5",
+                                       "--set", "output.trajectory_period=10", "--set", "output.h5md_period=10")),
+    "sheared_chains": ("polymer_shear2d", 40, [17], ("--set", "output.thermo_period=5", "--set", "chains.log_period=3",
+                                                     "--set", "output.trajectory_period=10")),
     "dpd": ("dpd_water", 40, [15], ("--set", "output.thermo_period=5", "--set", "output.trajectory_period=10")),
     "mdpd": ("mdpd_slab", 40, [20], ("--set", "output.thermo_period=5", "--set", "output.trajectory_period=10")),
 }

@@ -1,19 +1,19 @@
 """Polymer observables: chain conformations, Rouse modes, relaxation times and their theory.
 
 Conformations.  ``R`` (n_chains, n_beads, 3) holds each chain's bead positions made continuous
-across the periodic box (:func:`chain_positions`), bead n = 0 ... N - 1:
+across the periodic box (:func:`chain_positions`), bead n = 0 ... N - 1::
 
     radius of gyration   R_g^2 = (1/N) sum_n |R_n - R_cm|^2,   R_cm = (1/N) sum_n R_n
     end-to-end vector    R_e = R_{N-1} - R_0
 
 Rouse modes (Doi & Edwards, *The Theory of Polymer Dynamics*, OUP 1986, Sec. 4.1; Verdier,
-J. Chem. Phys. 45, 2118 (1966) for the discrete chain), p = 0 ... N - 1:
+J. Chem. Phys. 45, 2118 (1966) for the discrete chain), p = 0 ... N - 1::
 
     X_p = (1/N) sum_n R_n cos(p pi (n + 1/2) / N)           (X_0 = R_cm)
 
 They diagonalise the springs of a chain of N beads with harmonic bonds U = (k/2)|R_{n+1} - R_n|^2
 and free ends: with lambda_p = 4 sin^2(p pi / (2N)) and bead friction zeta (no hydrodynamic
-interaction) each mode is an independent Ornstein-Uhlenbeck process,
+interaction) each mode is an independent Ornstein-Uhlenbeck process::
 
     <X_p,a^2> = k_BT / (2 N k lambda_p)   per component,     <X_p(t) . X_p(0)> / <X_p^2> = exp(-t / tau_p),
     tau_p = zeta / (k lambda_p)  ->  zeta N^2 / (k pi^2 p^2)   (p << N)
@@ -79,7 +79,7 @@ def end_to_end(R):
 
 
 def bond_lengths(R):
-    """|R_{n+1} - R_n| of every bond (..., n_beads - 1) [length]."""
+    """The length of every bond, ``|R_{n+1} - R_n|`` (..., n_beads - 1) [length]."""
     return np.linalg.norm(np.diff(np.asarray(R, dtype=float), axis=-2), axis=-1)
 
 

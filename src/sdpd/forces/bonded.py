@@ -15,9 +15,8 @@ from __future__ import annotations
 from .base import Force, register_force
 from .bond_potentials import (BondedPotential, BondOverstretched, FENEBond, HarmonicAngle, HarmonicBond,
                               angle_forces, bond_forces, potential_from_dict)
-from .wormlike import WormLikeBond
 
-__all__ = ["BondForce", "AngleForce", "HarmonicBond", "FENEBond", "WormLikeBond", "HarmonicAngle"]
+__all__ = ["BondForce", "AngleForce", "HarmonicBond", "FENEBond", "HarmonicAngle"]
 
 
 class _TopologyForce(Force):

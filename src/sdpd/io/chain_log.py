@@ -75,8 +75,9 @@ class ChainLogger:
             self._file.flush()
 
     def summary(self, start_fraction=0.5) -> dict:
-        """Means over the rows from ``start_fraction`` of the run on: R_g^2, |R_e|^2 and the
-        longest bond seen [length^2, length^2, length]; {} without rows."""
+        """Means over the rows from ``start_fraction`` of the run on: R_g^2 and the squared
+        end-to-end length R_e^2, and the longest bond seen [length^2, length^2, length]; {}
+        without rows."""
         a = self.array()
         if a.shape[0] == 0:
             return {}
