@@ -24,7 +24,7 @@ SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src", "sdp
 
 LAYERS = [
     ("sdpd._version", 0), ("sdpd.physics", 0), ("sdpd.errors", 0), ("sdpd.fields", 0), ("sdpd.topology", 0),
-    ("sdpd.state", 1), ("sdpd.builders", 1),
+    ("sdpd.state", 1), ("sdpd.builders", 1), ("sdpd.row_log", 1),
     ("sdpd.engine", 2),
     ("sdpd.models", 3),
     ("sdpd.forces", 4), ("sdpd.boundaries", 4),

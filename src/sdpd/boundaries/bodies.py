@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from ..row_log import RowLogger
 from ..state import State
 from .base import DriftHook
 from .rigid_motion import BodyImages, cross3, free_rotation, quaternion_matrix, quaternion_of_matrix
@@ -530,63 +531,26 @@ class RigidSpheres(DriftHook):
         return f"RigidSpheres(K={self.K}, radii={self.radii.tolist()})"
 
 
-class RigidBodyLogger:
+class RigidBodyLogger(RowLogger):
     """Every ``period`` steps, one row per body: step, time, body, R (unwrapped), V, q (w, x, y,
     z), omega, F, T (the loads of the latest forces) [length, length/time, -, 1/time, force,
-    force length].  ``rows`` holds them; ``filename`` (optional) gets them as CSV."""
+    force length].  ``rows`` holds them; ``filename`` (optional) gets them as CSV
+    (:class:`sdpd.row_log.RowLogger`)."""
 
     COLUMNS = ("step", "time", "body", "x", "y", "z", "vx", "vy", "vz", "qw", "qx", "qy", "qz",
                "wx", "wy", "wz", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
+    INT_COLUMNS = (0, 2)
 
     def __init__(self, bodies, period: int = 10, filename=None):
         if not isinstance(bodies, RigidSpheres):
             raise TypeError(f"RigidBodyLogger: bodies must be RigidSpheres, got {type(bodies).__name__}")
         if isinstance(period, bool) or not isinstance(period, int) or period < 1:
             raise ValueError(f"RigidBodyLogger: period must be an integer >= 1, got {period!r}")
-        self.bodies, self.period, self.filename = bodies, period, filename
-        self.rows: list = []
-        self._file = None
+        self.bodies, self.period = bodies, period
+        self._init_rows(filename)
 
     def act(self, sim):
         b = self.bodies
         F, T = b.loads(sim)
         om = b.angular_velocity()
-        new = [[sim.step, sim.time, k, *b.R[k], *b.V[k], *b.q[k], *om[k], *F[k], *T[k]] for k in range(b.K)]
-        self.rows += new
-        if self.filename is not None:
-            if self._file is None:
-                self._file = open(self.filename, "w")
-                self._file.write(",".join(self.COLUMNS) + "\n")
-            for row in new:
-                self._write(row)
-            self._file.flush()
-
-    def array(self) -> np.ndarray:
-        """(n_rows, 22) float array of the rows."""
-        return np.array(self.rows, dtype=float).reshape(-1, len(self.COLUMNS))
-
-    def saved_arrays(self) -> dict:
-        """The rows so far (a checkpoint keeps them)."""
-        return {"rows": self.array()}
-
-    def restore_arrays(self, arrays: dict, sim=None) -> None:
-        """Continue from :meth:`saved_arrays`: the rows are taken back and, with a ``filename``,
-        the file is rewritten with them (a float's repr is exact), so later rows follow on."""
-        rows = np.asarray(arrays["rows"], dtype=np.float64).reshape(-1, len(self.COLUMNS))
-        self.rows = [list(r) for r in rows]
-        if self.filename is not None:
-            self.close()
-            self._file = open(self.filename, "w")
-            self._file.write(",".join(self.COLUMNS) + "\n")
-            for row in self.rows:
-                self._write(row)
-            self._file.flush()
-
-    def _write(self, row):
-        self._file.write(",".join(str(int(v)) if c in (0, 2) else repr(float(v)) for c, v in enumerate(row))
-                         + "\n")
-
-    def close(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+        self._log([[sim.step, sim.time, k, *b.R[k], *b.V[k], *b.q[k], *om[k], *F[k], *T[k]] for k in range(b.K)])

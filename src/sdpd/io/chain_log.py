@@ -13,23 +13,24 @@ import numpy as np
 
 from ..analysis.polymers import bond_lengths, chain_positions, end_to_end, radius_of_gyration_sq, rouse_modes
 from ..builders.chains import Chains
+from ..row_log import RowLogger
 from .base import check_period
 
 __all__ = ["ChainLogger"]
 
 
-class ChainLogger:
+class ChainLogger(RowLogger):
     """One row per chain every ``period`` steps (module docstring); ``rows`` holds them and
-    ``filename`` (optional) gets them as CSV."""
+    ``filename`` (optional) gets them as CSV (:class:`sdpd.row_log.RowLogger`)."""
 
     COLUMNS = ("step", "time", "chain", "Rg2", "Rex", "Rey", "Rez", "bond_max", "X1x", "X1y", "X1z")
+    INT_COLUMNS = (0, 2)
 
     def __init__(self, chains: Chains, period: int = 100, filename=None):
         if not isinstance(chains, Chains):
             raise TypeError(f"ChainLogger: chains must be sdpd.builders.Chains, got {type(chains).__name__}")
-        self.chains, self.period, self.filename = chains, check_period(period, "ChainLogger"), filename
-        self.rows: list = []
-        self._file = None
+        self.chains, self.period = chains, check_period(period, "ChainLogger")
+        self._init_rows(filename)
 
     def measure(self, sim) -> np.ndarray:
         """(n_chains, 11) rows of the current state."""
@@ -43,36 +44,7 @@ class ChainLogger:
         return np.column_stack([np.full(n, sim.step), np.full(n, sim.time), np.arange(n), rg2, re, bmax, x1])
 
     def act(self, sim):
-        new = self.measure(sim)
-        self.rows += [list(r) for r in new]
-        if self.filename is not None:
-            if self._file is None:
-                self._file = open(self.filename, "w")
-                self._file.write(",".join(self.COLUMNS) + "\n")
-            for row in new:
-                self._write(row)
-            self._file.flush()
-
-    def array(self) -> np.ndarray:
-        """(n_rows, 11) float array of the rows."""
-        return np.array(self.rows, dtype=float).reshape(-1, len(self.COLUMNS))
-
-    def saved_arrays(self) -> dict:
-        """The rows so far (a checkpoint keeps them)."""
-        return {"rows": self.array()}
-
-    def restore_arrays(self, arrays: dict, sim=None) -> None:
-        """Continue from :meth:`saved_arrays`: the rows are taken back and the file is rewritten
-        with them (a float's repr is exact), so later rows follow on."""
-        rows = np.asarray(arrays["rows"], dtype=np.float64).reshape(-1, len(self.COLUMNS))
-        self.rows = [list(r) for r in rows]
-        if self.filename is not None:
-            self.close()
-            self._file = open(self.filename, "w")
-            self._file.write(",".join(self.COLUMNS) + "\n")
-            for row in self.rows:
-                self._write(row)
-            self._file.flush()
+        self._log(self.measure(sim))
 
     def summary(self, start_fraction=0.5) -> dict:
         """Means over the rows from ``start_fraction`` of the run on: R_g^2 and the squared
@@ -86,12 +58,3 @@ class ChainLogger:
         return {"chains": int(self.chains.n_chains), "beads_per_chain": int(self.chains.n_beads),
                 "chain_Rg2": float(late[:, 3].mean()), "chain_Re2": float((late[:, 4:7] ** 2).sum(1).mean()),
                 "chain_bond_max": float(a[:, 7].max()), "chain_samples_from_step": int(late[0, 0])}
-
-    def _write(self, row):
-        self._file.write(",".join(str(int(v)) if c in (0, 2) else repr(float(v)) for c, v in enumerate(row))
-                         + "\n")
-
-    def close(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None
