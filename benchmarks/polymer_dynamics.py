@@ -156,10 +156,17 @@ def analyse(files):
         by.setdefault(r["kind"], []).append(r)
     summary = {}
     for kind, rs in by.items():
+        pts = [(r["N"] / p, t) for r in rs for p, t in enumerate(r["tau_p"], start=1) if r["N"] / p >= 4]
+        if len(pts) >= 3:   # every run's modes together: tau_p against N/p (the scaling collapse)
+            x, x_err = P.scaling_exponent([q[0] for q in pts], [q[1] for q in pts])
+            summary.setdefault(kind, {}).update({"collapse_exponent": x, "collapse_exponent_err": x_err,
+                                                 "collapse_points": len(pts)})
+            print(f"{kind}: tau_p ~ (N/p)^x over {len(pts)} modes with N/p >= 4: x = {x:.3f} +- {x_err:.3f}")
         if len(rs) >= 2:
             Ns = np.array([r["N"] for r in rs], float)
             nu = np.polyfit(np.log(Ns), 0.5 * np.log([r["Rg2"] for r in rs]), 1)[0]
-            summary[kind] = {"nu_from_Rg": float(nu), "rouse_exponent": 1 + 2 * nu, "zimm_exponent": 3 * nu}
+            summary.setdefault(kind, {}).update({"nu_from_Rg": float(nu), "rouse_exponent": 1 + 2 * nu,
+                                                 "zimm_exponent": 3 * nu})
             if kind == "solvent":
                 Dc = [r["D_cm_box_corrected"] for r in rs]
                 summary[kind]["D_cm_exponent"] = float(np.polyfit(np.log(Ns), np.log(Dc), 1)[0])

@@ -395,3 +395,25 @@ def test_ideal_chains_have_random_walk_statistics():
 @pytest.mark.slow
 def test_ideal_chains_have_random_walk_statistics_from_8_to_64_beads():
     _check_ideal_scaling([8, 16, 32, 64], 40)
+
+
+def test_chain_case_files_refuse_what_chains_do_not_run_with():
+    """[chains] cross-checks: the thermal model, walls, r_max at or below the lattice spacing,
+    r_max beyond half the box, and more beads than half the particles."""
+    from sdpd.config import loads_case
+    from sdpd.config.cases import CASES
+    from sdpd.config.schema import CaseError
+    base = CASES["polymer3d"]
+    for extra, message in (
+            ("\n[thermal]\nenabled = true\n", r"chains\.number: chains are implemented with isothermal SDPD"),
+            ("\n[walls]\ntype = \"channel\"\n", r"chains\.number: chains run in a periodic box"),
+            ("", r"chains\.r_max: the bonds start at the lattice spacing")):
+        text = base.replace("r_max = 3.0", "r_max = 0.9") if not extra else base + extra
+        with pytest.raises(CaseError, match=message):
+            loads_case(text)
+    with pytest.raises(CaseError, match=r"chains\.r_max: 9 must be shorter than half the box"):
+        loads_case(base.replace("r_max = 3.0", "r_max = 9.0"))
+    with pytest.raises(CaseError, match=r"chains\.number: .*more than half"):
+        loads_case(base.replace("number = 1\n", "number = 100\n"))
+    case = loads_case(base)
+    assert case["chains"]["bond"] == "fene" and case["chains"]["number"] == 1
