@@ -10,8 +10,10 @@ Both runs use the same FENE springs (k = 3 kT/Delta^2, R0 = 3 Delta), kT = 1, be
 * ``--solvent N``: 128 / N chains of N beads grown over a 20^3 (``--box``) simple-cubic SDPD solvent (the
   beads are SDPD particles: Wendland C4, rc = 2.5, Tait c0 = 10, eta = 1, dt = 0.01).  The
   solvent carries the hydrodynamic interaction and the SDPD pressure the excluded volume.
-* ``--bath N``: 128 / N chains of N beads in an empty box with a Langevin bath (gamma = 1, dt
-  = 0.01): no hydrodynamics and no excluded volume, the free-draining Rouse chain.
+* ``--bath N``: 128 / N chains of N beads in an empty box with a Langevin bath (``--gamma`` 5,
+  dt = 0.01): no hydrodynamics and no excluded volume, the free-draining Rouse chain.  The
+  friction keeps every mode with N/p >= 4 overdamped (zeta^2 > 4 m k_eff lambda_p, k_eff =
+  3 kT/<b^2> = 3.6): the integral-time estimate assumes a monotonic decay.
 
 Every ``--stride`` steps the Rouse modes X_p (p = 1 ... N/4), the chains' centres of mass
 (unwrapped) and R_g^2, R_e^2 are recorded; the first ``--equilibrate`` time units are dropped.
@@ -61,7 +63,7 @@ def solvent_simulation(n_beads, seed, box=20):
     return sim, chains
 
 
-def bath_simulation(n_beads, seed, gamma=1.0):
+def bath_simulation(n_beads, seed, gamma=5.0):
     box = sdpd.Box((60.0, 60.0, 60.0))
     x, chains = random_walk_chains(box, BEADS_TOTAL // n_beads, n_beads, 1.0, seed=seed)
     st = sdpd.State(box, x, v=np.random.default_rng(seed).normal(size=x.shape) * math.sqrt(KT))
@@ -78,12 +80,13 @@ def bath_simulation(n_beads, seed, gamma=1.0):
 def record(args):
     sdpd.set_num_threads(1)
     kind, n = ("solvent", args.solvent) if args.solvent else ("bath", args.bath)
-    sim, chains = solvent_simulation(n, args.seed, args.box) if kind == "solvent" else bath_simulation(n, args.seed)
+    sim, chains = (solvent_simulation(n, args.seed, args.box) if kind == "solvent"
+                   else bath_simulation(n, args.seed, args.gamma))
     dt = sim.integrator.dt
     t0 = time.time()
     sim.run(int(round(args.equilibrate / dt)))
     p_max = max(1, n // 4)
-    modes, com, rg2, re2 = [], [], [], []
+    modes, com, rg2, re2, b2 = [], [], [], [], []
     L = sim.state.box.L
     for _ in range(int(round(args.time / (dt * args.stride)))):
         sim.run(args.stride)
@@ -97,9 +100,11 @@ def record(args):
         com.append(X[:, 0])
         rg2.append(P.radius_of_gyration_sq(R))
         re2.append((P.end_to_end(R) ** 2).sum(-1))
+        b2.append(float(np.mean(P.bond_lengths(R) ** 2)))
     np.savez(args.out, kind=kind, n_beads=n, modes=np.array(modes), com=np.array(com), rg2=np.array(rg2),
-             re2=np.array(re2), sample_dt=dt * args.stride, seed=args.seed, wall=time.time() - t0,
-             T_kin=sim.thermo()["kT"], box=float(sim.state.box.L[0]))
+             re2=np.array(re2), b2=np.array(b2), sample_dt=dt * args.stride, seed=args.seed, wall=time.time() - t0,
+             T_kin=sim.thermo()["kT"], box=float(sim.state.box.L[0]),
+             gamma=args.gamma if kind == "bath" else float("nan"))
     print(f"{kind} N = {n}: {args.time} time units in {time.time() - t0:.0f} s -> {args.out}")
 
 
@@ -146,6 +151,10 @@ def analyse(files):
             row["box"] = box
             row["Re_over_L"] = re / box
             row["D_cm_box_corrected"] = D + 2.837297 * KT / (6 * math.pi * ETA * box)
+        else:   # the discrete Rouse chain with the spring 3 kT/<b^2> of the same mean squared bond
+            k_eff = 3 * KT / float(d["b2"].mean())
+            theory = P.rouse_relaxation_time(n, k_eff, float(d["gamma"]), np.arange(1, tau.size + 1))
+            row.update({"gamma": float(d["gamma"]), "k_eff": k_eff, "tau_over_rouse": (tau / theory).tolist()})
         rows.append(row)
     print(f"{'run':>8} {'N':>4} {'chains':>6} {'time':>7} {'R_g^2':>7} {'R_e^2':>7} {'tau_1':>8} {'x':>12} {'D_cm':>9}")
     for r in rows:
@@ -191,6 +200,8 @@ def main(argv=None):
     ap.add_argument("--stride", type=int, default=20, help="steps between samples")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--box", type=int, default=20, help="solvent: lattice cells per edge (Delta = 1)")
+    ap.add_argument("--gamma", type=float, default=5.0, help="bath: friction rate (5: every mode with N/p >= 4 "
+                    "overdamped)")
     ap.add_argument("--out", default="polymer-run.npz")
     args = ap.parse_args(argv)
     if args.analyse:
