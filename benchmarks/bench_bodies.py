@@ -25,14 +25,13 @@ arguments, every round) and prints a table.
 from __future__ import annotations
 
 import argparse
-import datetime
-import json
 import os
-import statistics
 import sys
 import time
 
 import numpy as np
+
+from _rounds import alternating_rounds, median, ratio_medians, save_json
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RC, KT, DT = 3.0, 0.01, 0.005
@@ -118,23 +117,15 @@ def main():
         for sim, _ in configs.values():
             sim.run(a.warmup)
         N = {name: sim.state.N for name, (sim, _) in configs.items()}
-        per = {name: [] for name in configs}
-        hook = {name: [] for name in configs}
-        for _ in range(rounds):
-            for name, (sim, timer) in configs.items():
-                h0 = timer.seconds if timer else 0.0
-                t0 = time.perf_counter()
-                sim.run(steps)
-                wall = time.perf_counter() - t0
-                per[name].append(wall / (steps * N[name]) * 1e6)
-                hook[name].append(((timer.seconds - h0) / wall) if timer else 0.0)
-        ratio = {name: [u / f for u, f in zip(per[name], per["fluid"])] for name in configs}
+        per, hook = alternating_rounds({name: (sim, (lambda t=timer: t.seconds) if timer else None)
+                                        for name, (sim, timer) in configs.items()}, steps, rounds)
+        ratio = ratio_medians(per, "fluid")
         phi = {name: float(np.mean(sim.state.type != 0)) for name, (sim, _) in configs.items()}
         print(f"\n{dim}: {lattice} n = {n}, N = {N['fluid']}, body radius {radius:g}")
         print(f"{'configuration':14s} {'phi':>6s} {'us/particle-step':>17s} {'/ fluid':>8s} {'in bodies':>10s}   rounds")
         rows = {}
         for name in configs:
-            med, r, hk = statistics.median(per[name]), statistics.median(ratio[name]), statistics.median(hook[name])
+            med, r, hk = median(per[name]), median(ratio[name]), median(hook[name])
             print(f"{name:14s} {phi[name]:6.3f} {med:17.3f} {r:8.3f} {hk:9.1%}   "
                   + " ".join(f"{u:.3f}" for u in per[name]))
             rows[name] = {"N": N[name], "phi": phi[name], "us_per_particle_step": per[name],
@@ -142,13 +133,7 @@ def main():
                           "over_fluid_median": r, "share_in_bodies": hook[name]}
         out["cases"][dim] = {"lattice": lattice, "n": n, "radius": radius, "configurations": rows}
     info["loadavg_end"] = list(os.getloadavg())
-    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-    path = a.out or os.path.join(HERE, "results", f"bodies-{stamp}.json")
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w") as fh:
-        json.dump(out, fh, indent=1)
-    print("wrote", path)
-
+    save_json(out, "bodies", a.out)
 
 if __name__ == "__main__":
     main()

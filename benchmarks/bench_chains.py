@@ -24,13 +24,12 @@ arguments, every round) and prints a table.
 from __future__ import annotations
 
 import argparse
-import datetime
-import json
 import math
 import os
-import statistics
 import sys
 import time
+
+from _rounds import alternating_rounds, median, ratio_medians, save_json
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FRACTIONS = (0.01, 0.05, 0.2)
@@ -98,23 +97,15 @@ def main():
     for sim, _ in configs.values():
         sim.run(a.warmup)
     N = {name: sim.state.N for name, (sim, _) in configs.items()}
-    per = {name: [] for name in configs}
-    share = {name: [] for name in configs}
-    for _ in range(rounds):
-        for name, (sim, timers) in configs.items():
-            b0 = sum(t.seconds for t in timers)
-            t0 = time.perf_counter()
-            sim.run(steps)
-            wall = time.perf_counter() - t0
-            per[name].append(wall / (steps * N[name]) * 1e6)
-            share[name].append((sum(t.seconds for t in timers) - b0) / wall)
-    ratio = {name: [u / s for u, s in zip(per[name], per["solvent"])] for name in configs}
+    per, share = alternating_rounds({name: (sim, lambda ts=timers: sum(t.seconds for t in ts))
+                                     for name, (sim, timers) in configs.items()}, steps, rounds)
+    ratio = ratio_medians(per, "solvent")
     print(f"\n3D: sc n = {n}, N = {N['solvent']}, chains of {BEADS} beads")
     print(f"{'configuration':18s} {'beads':>6s} {'us/particle-step':>17s} {'/ solvent':>10s} {'in bonded':>10s}   rounds")
     rows = {}
     for name, (sim, _) in configs.items():
         beads = int((sim.state.type != 0).sum())
-        med, r, sh = statistics.median(per[name]), statistics.median(ratio[name]), statistics.median(share[name])
+        med, r, sh = median(per[name]), median(ratio[name]), median(share[name])
         print(f"{name:18s} {beads:6d} {med:17.3f} {r:10.3f} {sh:9.1%}   " + " ".join(f"{u:.3f}" for u in per[name]))
         rows[name] = {"N": N[name], "beads": beads, "us_per_particle_step": per[name],
                       "median_us_per_particle_step": med, "over_solvent": ratio[name],
@@ -122,13 +113,7 @@ def main():
     info["loadavg_end"] = list(os.getloadavg())
     out = {"machine": info, "args": vars(a), "threads": numba.get_num_threads(), "steps": steps,
            "rounds": rounds, "n": n, "configurations": rows}
-    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-    path = a.out or os.path.join(HERE, "results", f"chains-{stamp}.json")
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w") as fh:
-        json.dump(out, fh, indent=1)
-    print("wrote", path)
-
+    save_json(out, "chains", a.out)
 
 if __name__ == "__main__":
     main()
