@@ -417,3 +417,23 @@ def test_chain_case_files_refuse_what_chains_do_not_run_with():
         loads_case(base.replace("number = 1\n", "number = 100\n"))
     case = loads_case(base)
     assert case["chains"]["bond"] == "fene" and case["chains"]["number"] == 1
+
+
+def test_thermo_reports_the_bond_virial_components():
+    """Pxy_bond, Pxx_bond, Pyy_bond of thermo() are the bond virial's components over the volume
+    (the chains' stress is minus them), and P_bond its trace over D V."""
+    st = sdpd.fluid_state("sc", (8, 8, 8), spacing=1.0, rho0=1.0, kT=0.1, seed=2)
+    chains = solvent_chains(st, 3, 10, seed=2)
+    chains.apply(st)
+    st.x, st.image = st.box.wrap(st.x + np.random.default_rng(2).uniform(-0.2, 0.2, st.x.shape))
+    pot = FENEBond(k=0.3, r_max=3.0)
+    sim = _bath_sim(st, [BondForce(pot)], dt=0.01)
+    th = sim.thermo()
+    f = np.zeros((st.N, 3))
+    _, W = bond_forces(pot, st.x, st.box.L, st.rows_of(st.topology.ids("bonds")), st.topology.types("bonds"), f)
+    V = st.box.volume
+    assert th["Pxy_bond"] == pytest.approx(W[0, 1] / V, rel=1e-12)
+    assert th["Pxx_bond"] == pytest.approx(W[0, 0] / V, rel=1e-12)
+    assert th["Pyy_bond"] == pytest.approx(W[1, 1] / V, rel=1e-12)
+    assert th["P_bond"] == pytest.approx(np.trace(W) / (3 * V), rel=1e-12)
+    assert W[0, 1] != 0.0
