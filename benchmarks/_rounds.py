@@ -9,7 +9,6 @@ from __future__ import annotations
 import datetime
 import json
 import os
-import statistics
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -32,13 +31,9 @@ def alternating_rounds(configs, steps, rounds):
     return per, share
 
 
-def ratio_medians(per, reference):
+def per_round_ratios(per, reference):
     """{name: the per-round ratios of its us per particle-step to the ``reference`` configuration's}."""
     return {name: [u / f for u, f in zip(per[name], per[reference])] for name in per}
-
-
-def median(values):
-    return statistics.median(values)
 
 
 def save_json(payload, prefix, path=None):

@@ -31,7 +31,9 @@ import time
 
 import numpy as np
 
-from _rounds import alternating_rounds, median, ratio_medians, save_json
+from statistics import median
+
+from _rounds import alternating_rounds, per_round_ratios, save_json
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RC, KT, DT = 3.0, 0.01, 0.005
@@ -119,7 +121,7 @@ def main():
         N = {name: sim.state.N for name, (sim, _) in configs.items()}
         per, hook = alternating_rounds({name: (sim, (lambda t=timer: t.seconds) if timer else None)
                                         for name, (sim, timer) in configs.items()}, steps, rounds)
-        ratio = ratio_medians(per, "fluid")
+        ratio = per_round_ratios(per, "fluid")
         phi = {name: float(np.mean(sim.state.type != 0)) for name, (sim, _) in configs.items()}
         print(f"\n{dim}: {lattice} n = {n}, N = {N['fluid']}, body radius {radius:g}")
         print(f"{'configuration':14s} {'phi':>6s} {'us/particle-step':>17s} {'/ fluid':>8s} {'in bodies':>10s}   rounds")

@@ -29,7 +29,9 @@ import os
 import sys
 import time
 
-from _rounds import alternating_rounds, median, ratio_medians, save_json
+from statistics import median
+
+from _rounds import alternating_rounds, per_round_ratios, save_json
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FRACTIONS = (0.01, 0.05, 0.2)
@@ -99,7 +101,7 @@ def main():
     N = {name: sim.state.N for name, (sim, _) in configs.items()}
     per, share = alternating_rounds({name: (sim, lambda ts=timers: sum(t.seconds for t in ts))
                                      for name, (sim, timers) in configs.items()}, steps, rounds)
-    ratio = ratio_medians(per, "solvent")
+    ratio = per_round_ratios(per, "solvent")
     print(f"\n3D: sc n = {n}, N = {N['solvent']}, chains of {BEADS} beads")
     print(f"{'configuration':18s} {'beads':>6s} {'us/particle-step':>17s} {'/ solvent':>10s} {'in bonded':>10s}   rounds")
     rows = {}
