@@ -25,6 +25,8 @@ def _model_classes():
         table["dpd"] = _pair_parameter_model(DPD)
         table["mdpd"] = _pair_parameter_model(ManyBodyDPD)
         table["dpde"] = EnergyConservingDPD
+        from ..models.wca import WCARepulsion
+        table["wca"] = _pair_parameter_model(WCARepulsion)
     except ImportError:  # pragma: no cover
         pass
     from ..models.spin import SpinSDPD
