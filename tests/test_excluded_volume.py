@@ -199,3 +199,98 @@ def test_the_wca_model_alone_drives_bath_chains():
     sim.run(200)
     assert 0.7 < sim.thermo()["kT"] < 1.3
     assert sim.timestep_limits()["limit"] == pytest.approx(0.01)
+
+
+# ----------------------------------------------------------------------------- Kremer-Grest statics
+#: <R_g^2> of Kremer-Grest chains (kT = 1, gamma = 0.5, dt = 0.01) from benchmarks/polymer_statics.py
+#: (benchmarks/results/polymer-statics-20261225-094545.json: 2048 beads per length, 4000 tau):
+#: N -> (mean, standard error over the independent chains)
+KG_RG2 = {8: (2.0354, 0.0007), 16: (5.2798, 0.0056), 32: (13.1663, 0.0439), 64: (31.5241, 0.4861)}
+
+
+def _kremer_grest_rg2(n_beads, n_chains, equilibrate, record, seed):
+    """<R_g^2>, <R_e^2> of Kremer-Grest chains that see only themselves (WCA eps = sigma = 1 on every
+    pair, FENE k = 30, R0 = 1.5) in the Langevin bath, and their standard errors over the chains."""
+    from sdpd.analysis import polymers as P
+    L = 30.0
+    box = sdpd.Box((L, L, L))
+    x, chains = random_walk_chains(box, n_chains, n_beads, 0.97, min_distance=0.9, seed=seed)
+    st = sdpd.State(box, x, v=np.random.default_rng(seed).normal(size=x.shape))
+    chains.apply(st)
+    p = _params(st.type_names, [[1.0, 1.0], [1.0, 1.0]], [[1.0, 1.0], [1.0, 1.0]])
+    sdpd.set_num_threads(1)
+    sim = sdpd.Simulation(st, WCARepulsion(p, intermolecular=False), sdpd.VelocityVerlet(0.01), seed=seed,
+                          forces=[BondForce(FENEBond(k=30.0, r_max=1.5)), LangevinForce(gamma=0.5, kT=1.0)])
+    sim.run(int(equilibrate / 0.01))
+    rg2, re2 = [], []
+    for _ in range(int(record)):
+        sim.run(100)
+        R = P.chain_positions(st.x[st.rows_of(chains.ids)], st.box.L)
+        rg2.append(P.radius_of_gyration_sq(R))
+        re2.append((P.end_to_end(R) ** 2).sum(-1))
+    out = []
+    for s in (np.mean(rg2, axis=0), np.mean(re2, axis=0)):
+        out += [float(s.mean()), float(s.std(ddof=1) / math.sqrt(s.size))]
+    return out
+
+
+def test_kremer_grest_chains_are_swollen_as_the_long_runs_measured():
+    """64 chains of 16 beads over 300 tau: <R_g^2> equals the long run's within 4 combined
+    standard errors (far from the ideal chain's <b^2>(N^2 - 1)/(6N) = 2.5), and R_e^2/R_g^2
+    exceeds the ideal 6 (self-avoiding walks: 6.25 for long chains)."""
+    rg2, rg2_err, re2, _ = _kremer_grest_rg2(16, 64, equilibrate=100, record=300, seed=11)
+    ref, ref_err = KG_RG2[16]
+    assert abs(rg2 - ref) < 4 * math.hypot(rg2_err, ref_err), (rg2, rg2_err)
+    assert rg2_err < 0.02 * rg2
+    assert re2 / rg2 > 6.0
+
+
+def _corrected_exponent(N, y, err):
+    """nu, its error of y = A N^(2 nu) (1 + B N^(-Delta)), Delta = 0.528 the leading correction-to-
+    scaling exponent of self-avoiding walks (Clisby, PRL 104, 055702, 2010), by weighted least squares."""
+    from scipy.optimize import curve_fit
+
+    def f(n, A, nu, B):
+        return A * n ** (2 * nu) * (1 + B * n ** -0.528)
+    p, cov = curve_fit(f, np.asarray(N, float), y, p0=(0.3, 0.6, -1.0), sigma=err, absolute_sigma=True)
+    return float(p[1]), float(math.sqrt(cov[1, 1]))
+
+
+@pytest.mark.slow
+def test_kremer_grest_chains_have_the_self_avoiding_exponent_from_8_to_64_beads():
+    """The protocol of benchmarks/polymer_statics.py (2048 beads per length, 1000 + 4000 tau; about
+    30 min): nu from R_g and from R_e with the leading correction to scaling, each within 0.03 of
+    0.588 (measured 0.607 +- 0.006 and 0.580 +- 0.008); the pure power law over N = 8-64 gives an
+    effective 0.68, and its local exponent falls with N towards 0.588."""
+    Ns, res = (8, 16, 32, 64), []
+    for N in Ns:
+        res.append(_kremer_grest_rg2(N, 2048 // N, equilibrate=1000, record=4000, seed=1))
+    rg2, rg2_err, re2, re2_err = (np.array(c) for c in zip(*res))
+    for nu, err in (_corrected_exponent(Ns, rg2, rg2_err), _corrected_exponent(Ns, re2, re2_err)):
+        assert abs(nu - 0.588) < 0.03 and err < 0.015, (nu, err)
+    local = 0.5 * np.diff(np.log(rg2)) / np.diff(np.log(Ns))
+    assert np.all(np.diff(local) < 0) and local[-1] > 0.588, local
+
+
+def test_case_files_give_beads_a_wca_repulsion(tmp_path):
+    """[chains] wca_epsilon: a PairForce "ev" with eps > 0 between beads only, reported as P_ev,
+    written into the checkpoint and rebuilt from it; refused with Lees-Edwards shear."""
+    from sdpd.config import loads_case
+    from sdpd.config.build import build_simulation
+    from sdpd.config.cases import CASES
+    from sdpd.config.schema import CaseError
+    base = CASES["polymer3d"].replace("beads = 32", "beads = 32\nwca_epsilon = 0.5\nwca_sigma = 0.9")
+    sim = build_simulation(loads_case(base))
+    ev = [f for f in sim.forces if isinstance(f, PairForce)]
+    assert len(ev) == 1 and ev[0].name == "ev"
+    eps = ev[0].model.params.table("epsilon")
+    bead = sim.state.type_names.index("bead")
+    assert eps[bead, bead] == 0.5 and eps.sum() == 0.5
+    sim.run(5)
+    assert "P_ev" in sim.thermo()
+    path = tmp_path / "ck.h5"
+    sdpd.io.save_checkpoint(sim, path)
+    back = sdpd.io.load_checkpoint(path)
+    assert [f.to_dict() for f in back.forces if isinstance(f, PairForce)] == [ev[0].to_dict()]
+    with pytest.raises(CaseError, match=r"chains\.wca_epsilon: .*Lees-Edwards"):
+        loads_case(CASES["polymer_shear2d"].replace("log_period", "wca_epsilon = 1.0\nlog_period"))

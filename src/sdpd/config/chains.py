@@ -4,7 +4,7 @@ bonds, angles and chain log they add to a Simulation.
 ``chains.number`` chains of ``chains.beads`` beads each are grown as self-avoiding walks over
 nearest neighbours of the fluid lattice (:func:`sdpd.builders.solvent_chains`): those SDPD
 particles become the beads (type "bead"), bonded by ``chains.bond`` springs, optionally with
-bending angles.  The beads stay SDPD particles (Litvinov et al. 2008), so the solvent's
+bending angles, and optionally a WCA repulsion between beads (``chains.wca_epsilon``).  The beads stay SDPD particles (Litvinov et al. 2008), so the solvent's
 hydrodynamics and the pressure's excluded volume act on them.  Chains run in a periodic box,
 also with a body force or Lees-Edwards shear; not with walls, rigid bodies, the thermal model or
 a starting file.
@@ -15,7 +15,7 @@ import math
 
 from .schema import CaseError
 
-__all__ = ["has_chains", "check_chains", "add_chains", "chain_potentials"]
+__all__ = ["has_chains", "check_chains", "add_chains", "chain_potentials", "bead_repulsion"]
 
 
 def has_chains(case) -> bool:
@@ -51,6 +51,9 @@ def check_chains(case, errors, box_lengths=None, n_particles=None):
         errors.append(CaseError("chains.bond: the worm-like spring's stiffness is k_BT / p; it needs model.kT > 0"))
     if not 0.0 <= c["theta0"] <= math.pi:
         errors.append(CaseError(f"chains.theta0: must be in [0, pi] (radians), got {c['theta0']:g}"))
+    if c["wca_epsilon"] > 0.0 and case.get("flow", {}).get("shear_rate", 0.0) != 0.0:
+        errors.append(CaseError("chains.wca_epsilon: the beads' WCA repulsion is an extra pair force, which does "
+                                "not yet run with Lees-Edwards shear (flow.shear_rate); set wca_epsilon = 0"))
     if box_lengths is not None:
         half = 0.5 * min(box_lengths[: s["dimension"]])
         if c["bond"] in ("fene", "wormlike") and c["r_max"] >= half:
@@ -79,7 +82,7 @@ def add_chains(case, sim):
     """Grow the case's chains in ``sim``'s fluid, bond them and add their forces; returns the
     :class:`sdpd.builders.Chains`."""
     from ..builders.chains import solvent_chains
-    from ..forces import AngleForce, BondForce
+    from ..forces import AngleForce, BondForce, PairForce
     c = case["chains"]
     try:
         chains = solvent_chains(sim.state, c["number"], c["beads"], seed=case["seed"])
@@ -90,4 +93,18 @@ def add_chains(case, sim):
     sim.add_force(BondForce(bond, name="bond"))
     if angle is not None:
         sim.add_force(AngleForce(angle, name="angle"))
+    if c["wca_epsilon"] > 0.0:
+        sim.add_force(PairForce(bead_repulsion(sim.state.type_names, c["wca_epsilon"], c["wca_sigma"],
+                                               sim.state.dim), name="ev"))
     return chains
+
+
+def bead_repulsion(type_names, epsilon, sigma, dim):
+    """WCARepulsion with ``epsilon``, ``sigma`` between "bead" particles only (every other pair eps = 0)."""
+    from ..models import DPDParameters, WCARepulsion
+    p = DPDParameters(type_names, keys=WCARepulsion.param_keys, nonnegative=WCARepulsion.param_keys)
+    for i, a in enumerate(type_names):
+        for b in type_names[i:]:
+            both = a == b == "bead"
+            p[(a, b)] = dict(epsilon=epsilon if both else 0.0, sigma=sigma)
+    return WCARepulsion(p, dim=dim)

@@ -230,6 +230,12 @@ SCHEMA = {
         "angle_k": Key("float", 0.0, "bending constant of the harmonic angle (k/2)(theta - theta0)^2 at "
                        "each inner bead; 0 = no angles", "energy", minimum=0),
         "theta0": Key("float", 3.141592653589793, "rest angle in radians (pi = straight)", minimum=0),
+        "wca_epsilon": Key("float", 0.0, "excluded volume between beads: the WCA repulsion 4 eps [(sigma/r)^12 - "
+                           "(sigma/r)^6] + eps for r < 2^(1/6) sigma, bead pairs only, thermo column P_ev "
+                           "(docs/polymers.md); 0 = none (the SDPD pressure alone keeps beads apart)", "energy",
+                           minimum=0),
+        "wca_sigma": Key("float", 1.0, "sigma of the WCA repulsion between beads", "length", minimum=0,
+                         exclusive=True),
         "log_period": Key("int", 100, "steps between rows of chains.csv (per chain: R_g^2, end-to-end "
                           "vector, longest bond, first Rouse mode); 0 = none", minimum=0),
     },
