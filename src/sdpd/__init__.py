@@ -29,6 +29,7 @@ from .models import (DPD, CentralSDPD, DPDParameters, EnergyConservingDPD, Isoth
 from .models.wall_sdpd import WallSDPD  # noqa: E402
 from .models.spin import SpinSDPD  # noqa: E402
 from .models.wall_variants import WallCentralSDPD, WallSpinSDPD  # noqa: E402
+from .models.viscoelastic import OldroydBSDPD, ConformationError  # noqa: E402
 # forces beside the model
 from .forces import (AngleForce, BodyForce, BondForce, FENEBond, Force, HarmonicAngle,  # noqa: E402
                      HarmonicBond, PairForce, ReversePoiseuilleForce)
@@ -40,6 +41,7 @@ from .boundaries.lees_edwards import LeesEdwards  # noqa: E402
 # integrators, time step, observables
 from .integrators.schemes import ThermalSplitting, VelocityVerlet  # noqa: E402
 from .integrators.spin import SpinVerlet  # noqa: E402
+from .integrators.viscoelastic import ViscoelasticVerlet  # noqa: E402
 from .integrators.timestep import TimeStepError, check_timestep, timestep_limits  # noqa: E402
 from .analysis.observables import RingMeanFlow, ShearFlow, SlabMeanFlow  # noqa: E402
 # the simulation
@@ -64,7 +66,7 @@ __all__ = [
     "Box", "State", "Topology", "fluid_state", "lattice", "maxwell_boltzmann",
     # pair models
     "PairModel", "IsothermalSDPD", "CentralSDPD", "viscous_coefficients", "ThermalSDPD", "WallSDPD", "SpinSDPD", "WallCentralSDPD",
-    "WallSpinSDPD", "DPD",
+    "WallSpinSDPD", "OldroydBSDPD", "ConformationError", "DPD",
     "DPDParameters", "ManyBodyDPD", "EnergyConservingDPD",
     # forces beside the model
     "Force", "BodyForce", "ReversePoiseuilleForce", "BondForce", "AngleForce", "HarmonicBond",
@@ -73,7 +75,7 @@ __all__ = [
     "Channel", "channel_state", "CylinderWall", "SphereWall", "CurvedWalls", "taylor_couette_state",
     "pipe_state", "LeesEdwards",
     # integrators, time step, observables
-    "VelocityVerlet", "ThermalSplitting", "SpinVerlet", "timestep_limits", "check_timestep", "TimeStepError",
+    "VelocityVerlet", "ThermalSplitting", "SpinVerlet", "ViscoelasticVerlet", "timestep_limits", "check_timestep", "TimeStepError",
     "SlabMeanFlow", "RingMeanFlow", "ShearFlow",
     # the simulation
     "Simulation", "SimulationError", "set_num_threads", "get_num_threads",

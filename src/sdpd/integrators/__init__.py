@@ -2,5 +2,6 @@
 of thermal models (:mod:`.schemes`), and the time-step limits (:mod:`.timestep`)."""
 from .schemes import ThermalSplitting, VelocityVerlet
 from .spin import SpinVerlet
+from .viscoelastic import ViscoelasticVerlet
 
-__all__ = ["VelocityVerlet", "ThermalSplitting", "SpinVerlet"]
+__all__ = ["VelocityVerlet", "ThermalSplitting", "SpinVerlet", "ViscoelasticVerlet"]

@@ -31,6 +31,8 @@ def _model_classes():
         pass
     from ..models.spin import SpinSDPD
     table["spin_sdpd"] = SpinSDPD
+    from ..models.viscoelastic import OldroydBSDPD
+    table["oldroyd_b_sdpd"] = OldroydBSDPD
     table.update(_EXTRA_MODELS)
     return table
 
@@ -38,7 +40,7 @@ def _model_classes():
 def _integrator_classes():
     from .. import integrators
     table = {"velocity_verlet": integrators.VelocityVerlet, "thermal_splitting": integrators.ThermalSplitting,
-             "spin_verlet": integrators.SpinVerlet}
+             "spin_verlet": integrators.SpinVerlet, "viscoelastic_verlet": integrators.ViscoelasticVerlet}
     table.update(_EXTRA_INTEGRATORS)
     return table
 

@@ -8,7 +8,8 @@ from .thermal import ThermalSDPD, ThermalDomainError
 from .dpde import EnergyConservingDPD
 from .spin import SpinSDPD
 from .wca import WCARepulsion
+from .viscoelastic import OldroydBSDPD, ConformationError
 from .wall_variants import WallCentralSDPD, WallSpinSDPD
 
 __all__ = ["PairModel", "IsothermalSDPD", "CentralSDPD", "viscous_coefficients", "DPD", "DPDParameters", "PairWeight",
-           "ManyBodyDPD", "EnergyConservingDPD", "ThermalSDPD", "ThermalDomainError", "SpinSDPD", "WallCentralSDPD", "WallSpinSDPD", "WCARepulsion", "marsh_viscosity", "marsh_self_diffusion"]
+           "ManyBodyDPD", "EnergyConservingDPD", "ThermalSDPD", "ThermalDomainError", "SpinSDPD", "WallCentralSDPD", "WallSpinSDPD", "WCARepulsion", "OldroydBSDPD", "ConformationError", "marsh_viscosity", "marsh_self_diffusion"]
