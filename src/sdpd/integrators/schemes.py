@@ -19,6 +19,7 @@ import numba as nb
 import numpy as np
 
 from ..models.base import ThermalModel
+from ..models.viscoelastic import OldroydBSDPD
 from .base import Integrator
 
 __all__ = ["VelocityVerlet", "ThermalSplitting"]
@@ -89,6 +90,11 @@ class VelocityVerlet(Integrator):
             raise ValueError(f"VelocityVerlet: lam must lie in [0, 1], got {lam!r}")
         self.dt, self.lam = dt, lam
         self.needs_predicted_velocities = lam != 0.5
+
+    def check_model(self, model):
+        if isinstance(model, OldroydBSDPD):
+            raise TypeError("VelocityVerlet does not evolve the conformation tensors of OldroydBSDPD; use "
+                            "ViscoelasticVerlet")
 
     def first_half(self, sim):
         """Drift and half kick; fills ``sim.predicted_velocities`` with v~ when lambda != 1/2

@@ -6,7 +6,7 @@ Each particle carries, besides x_i and v_i, the conformation tensor c_i (symmetr
 definite, D x D) of the N_p elastic dumbbells it contains.  With the isothermal SDPD pair terms
 of :class:`sdpd.models.IsothermalSDPD` for the pressure and the solvent viscosity eta_s:
 
-    kappa_i^ab = sum_j (1/d_j) v_ij^a r_ij^b F_ij                    (SPH estimate of dv^a/dx^b)
+    kappa_i^ab = (1/d_i) sum_j v_ij^a r_ij^b F_ij                    (SPH estimate of dv^a/dx^b)
     tau_i      = G_i (c_i - I),     G_i = (eta_p / lambda) rho_i / rho0     (polymer stress)
     m_i dv_i   = sum_j [(P_i/d_i^2 + P_j/d_j^2) r_ij - (tau_i/d_i^2 + tau_j/d_j^2) . r_ij] F_ij dt
                  + solvent friction and noise (IsothermalSDPD with eta = eta_s)
@@ -24,6 +24,13 @@ dissipation pairing sets G_i = N_p d_i k_B T, so
 * ``n_dumbbells=N_p`` (k_B T > 0): the fluctuating fluid, eta_p = N_p (rho0/m) k_B T lambda;
 * ``eta_p=...``: the deterministic Oldroyd-B fluid (N_p -> infinity at fixed N_p k_B T), no
   noise on c and c_eq = I; the solvent keeps the noise of k_B T (0: deterministic SPH).
+
+The velocity gradient is weighted by 1/d_i, not by the 1/d_j of the review's Eq. (20) as printed
+(the usual SPH gradient, sum_j V_j ...): with 1/d_i the elastic free-energy change that kappa
+drives, sum_i tr(kappa_i tau_i)/d_i, is exactly minus the power of the polymer forces
+(tau_i/d_i^2 + tau_j/d_j^2) of the momentum equation, pair by pair, as the pressure's
+P_i/d_i^2 is paired with dV_i/dt = (1/d_i^2) sum_j F_ij r_ij . v_ij (tr kappa_i = d_i dV_i/dt);
+with 1/d_j the two differ where d_i != d_j.  Both are the same gradient in the continuum.
 
 For N_p -> infinity the first form becomes the second (the review's large-scale limit).  Positive
 definiteness: the deformation step is c <- (I + dt kappa) c (I + dt kappa)^T and the relaxation
@@ -49,12 +56,15 @@ from ..physics.eos import EquationOfState
 from ..physics.kernels import Kernel
 from .isothermal import IsothermalSDPD, isothermal_pair
 
-__all__ = ["OldroydBSDPD", "ConformationError", "CONFORMATION", "oldroyd_pair_2d", "oldroyd_pair_3d",
+__all__ = ["OldroydBSDPD", "ConformationError", "CONFORMATION", "CONFORMATION_INCREMENT", "oldroyd_pair_2d", "oldroyd_pair_3d",
            "to_matrices", "from_matrices"]
 
 #: the conformation tensor field (xx, yy, zz, xy, xz, yz); dimensionless, I at rest
 CONFORMATION = Field("conformation", "sym_tensor", "", "conformation tensor c of the particle's dumbbells "
                      "(xx, yy, zz, xy, xz, yz); about I at rest")
+#: the last step's increment of c, c(t) - c(t - dt), which extrapolates c to the next force pass
+CONFORMATION_INCREMENT = Field("conformation_increment", "sym_tensor", "", "the last step's change of the "
+                               "conformation tensor (xx, yy, zz, xy, xz, yz), for the force's extrapolation")
 _TXX, _TYY, _TZZ, _TXY, _TXZ, _TYZ = range(2, 8)   # aux columns of tau_i / d_i^2
 
 
@@ -80,8 +90,8 @@ def oldroyd_pair_2d(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Pair force on i from j and the four velocity-gradient channels (xx, xy, yx, yy) of i and j."""
     cx, cy, cz, fdx, fdy, fdz, frx, fry, frz = isothermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn)
     px, py, pz = _polymer_force(aux, i, j, dx, dy, dz, fk)
-    wi = fk * aux[j, 0]   # F_ij / d_j: i's gradient sum
-    wj = fk * aux[i, 0]
+    wi = fk * aux[i, 0]   # F_ij / d_i: i's gradient sum (module docstring)
+    wj = fk * aux[j, 0]
     return (cx + px, cy + py, cz + pz, fdx, fdy, fdz, frx, fry, frz,
             wi * vx * dx, wj * vx * dx, wi * vx * dy, wj * vx * dy,
             wi * vy * dx, wj * vy * dx, wi * vy * dy, wj * vy * dy)
@@ -92,8 +102,8 @@ def oldroyd_pair_3d(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     """Pair force on i from j and the nine velocity-gradient channels (ab row-major) of i and j."""
     cx, cy, cz, fdx, fdy, fdz, frx, fry, frz = isothermal_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn)
     px, py, pz = _polymer_force(aux, i, j, dx, dy, dz, fk)
-    wi = fk * aux[j, 0]
-    wj = fk * aux[i, 0]
+    wi = fk * aux[i, 0]
+    wj = fk * aux[j, 0]
     return (cx + px, cy + py, cz + pz, fdx, fdy, fdz, frx, fry, frz,
             wi * vx * dx, wj * vx * dx, wi * vx * dy, wj * vx * dy, wi * vx * dz, wj * vx * dz,
             wi * vy * dx, wj * vy * dx, wi * vy * dy, wj * vy * dy, wi * vy * dz, wj * vy * dz,
@@ -184,7 +194,13 @@ class OldroydBSDPD(IsothermalSDPD):
         return 1.0 if self.n_dumbbells is None else 1.0 + (self.dim + 1) / self.n_dumbbells
 
     def fields(self):
-        return (CONFORMATION,)
+        return (CONFORMATION, CONFORMATION_INCREMENT)
+
+    def conformation_increments(self, state) -> np.ndarray:
+        """The (N, 6) ``conformation_increment`` field (declared as zeros if it has none yet)."""
+        if CONFORMATION_INCREMENT.name not in state.extra:
+            state.declare_field(CONFORMATION_INCREMENT, np.zeros((state.N, 6)))
+        return state.extra[CONFORMATION_INCREMENT.name]
 
     def conformations(self, state) -> np.ndarray:
         """The (N, 6) ``conformation`` field of ``state`` (declared as c_eq if it has none yet)."""
@@ -196,10 +212,13 @@ class OldroydBSDPD(IsothermalSDPD):
             state.declare_field(CONFORMATION, c)
         return state.extra[CONFORMATION.name]
 
-    def polymer_stress(self, state, d) -> np.ndarray:
+    def polymer_stress(self, state, d, extrapolate=False) -> np.ndarray:
         """tau_i = G_i (c_i - I) [pressure], (N, 6), G_i = (eta_p/lambda) rho_i/rho0; 2D: the z
-        components are zero."""
+        components are zero.  ``extrapolate``: at c + dc, the force pass's estimate of the next c
+        (:mod:`sdpd.integrators.viscoelastic`)."""
         c = self.conformations(state)
+        if extrapolate:
+            c = c + self.conformation_increments(state)
         G = self.modulus * state.mass * d / self.eos.rho0
         tau = c * G[:, None]
         tau[:, :3] -= G[:, None]
@@ -208,12 +227,12 @@ class OldroydBSDPD(IsothermalSDPD):
         return tau
 
     def particle_fields(self, state, d, out=None):
-        """aux: 1/d_i, P_i/d_i^2, tau_i/d_i^2 (xx, yy, zz, xy, xz, yz)."""
+        """aux: 1/d_i, P_i/d_i^2, tau_i/d_i^2 (xx, yy, zz, xy, xz, yz) at the extrapolated c + dc."""
         n = d.shape[0]
         if out is None or out.shape != (n, 8):
             out = np.empty((n, 8))
         out[:, :2] = super().particle_fields(state, d)
-        out[:, 2:] = self.polymer_stress(state, d) / (d * d)[:, None]
+        out[:, 2:] = self.polymer_stress(state, d, extrapolate=True) / (d * d)[:, None]
         return out
 
     def velocity_gradients(self, sc) -> np.ndarray:

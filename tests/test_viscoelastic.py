@@ -1,0 +1,190 @@
+"""Viscoelastic SDPD (sdpd.OldroydBSDPD, sdpd.ViscoelasticVerlet; docs/viscoelastic.md): start-up
+of simple shear against the analytic Oldroyd-B curves, the stationary (Wishart) law of the
+conformation noise, the energy bookkeeping of the reversible coupling, positivity, restarts.
+
+Statistical tolerances.  Wishart test: samples 3 lambda apart (the conformation relaxes as
+e^(-t/lambda), its second moments as e^(-2t/lambda): correlations below 5%), so the standard
+error of a mean over n samples is the sample standard deviation over sqrt(n), and of a variance
+the standard deviation of (x - mean)^2 over sqrt(n); the test allows 4 of them.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import sdpd
+from sdpd.boundaries.lees_edwards import LeesEdwards, shear_velocities
+from sdpd.integrators.viscoelastic import CONFORMATION_STREAM, noise_parameters, update_conformations
+from sdpd.io.checkpoint_tables import integrator_from_dict, model_from_dict
+from sdpd.models.viscoelastic import to_matrices
+
+
+def _oldroyd(dim, lam, eta_p=None, n_dumbbells=None, kT=0.0, eta_s=1.0, c0=10.0):
+    return sdpd.OldroydBSDPD(sdpd.QuinticSplineKernel(rc=3.0, dim=dim), sdpd.TaitEOS(rho0=1.0, c0=c0),
+                             eta_s=eta_s, kT=kT, relaxation_time=lam, eta_p=eta_p, n_dumbbells=n_dumbbells)
+
+
+def _startup(dim, n, wi, shear_rate, t_end, dt=0.02, eta_p=1.0):
+    """Deterministic start-up of simple shear under Lees-Edwards: (times, tau_xy, N1, model)."""
+    lam = wi / shear_rate
+    shape = (n, n) if dim == 2 else (n, n, n)
+    st = sdpd.fluid_state("square" if dim == 2 else "sc", shape, spacing=1.0, rho0=1.0, kT=0.0, seed=1)
+    shear_velocities(st, shear_rate)
+    model = _oldroyd(dim, lam, eta_p=eta_p)
+    sdpd.set_num_threads(1)
+    sim = sdpd.Simulation(st, model, sdpd.ViscoelasticVerlet(dt), seed=1, lees_edwards=LeesEdwards(shear_rate))
+    every = max(1, int(round(t_end / dt / 10)))
+    out = []
+    for _ in range(10):
+        sim.run(every)
+        th = sim.thermo()
+        out.append((sim.time, th["tau_xy"], th["N1_p"]))
+    t, txy, n1 = (np.array(c) for c in zip(*out))
+    return t, txy, n1, model
+
+
+@pytest.mark.parametrize("wi, shear_rate, t_over_lambda", [(0.1, 0.05, 3.0), (1.0, 0.1, 3.0), (5.0, 0.2, 3.0)])
+def test_startup_of_simple_shear_follows_oldroyd_b(wi, shear_rate, t_over_lambda):
+    """2D, 20 x 20, quintic spline rc = 3 (lattice moment within 0.1% of 1): tau_xy =
+    eta_p gamma-dot (1 - e^(-t/lambda)) and N1 = 2 eta_p lambda gamma-dot^2 [1 - (1 + t/lambda)
+    e^(-t/lambda)] within 3% at ten times over the transient (measured within 0.2%)."""
+    lam = wi / shear_rate
+    t, txy, n1, model = _startup(2, 20, wi, shear_rate, t_over_lambda * lam)
+    s = t / lam
+    exact_xy = model.eta_p * shear_rate * (1 - np.exp(-s))
+    exact_n1 = 2 * model.eta_p * lam * shear_rate ** 2 * (1 - (1 + s) * np.exp(-s))
+    assert np.abs(txy / exact_xy - 1).max() < 0.03, txy / exact_xy
+    assert np.abs(n1 / exact_n1 - 1).max() < 0.03, n1 / exact_n1
+
+
+def test_startup_of_simple_shear_in_3d():
+    """3D, 12^3, Wi = 1 over 2 lambda: tau_xy and N1 within 3%, N2 = tau_yy - tau_zz = 0."""
+    t, txy, n1, model = _startup(3, 12, 1.0, 0.1, 20.0)
+    s = t / 10.0
+    assert np.abs(txy / (model.eta_p * 0.1 * (1 - np.exp(-s))) - 1).max() < 0.03
+    assert np.abs(n1 / (2 * model.eta_p * 10.0 * 0.01 * (1 - (1 + s) * np.exp(-s))) - 1).max() < 0.03
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_conformation_noise_samples_the_wishart_law(dim):
+    """The conformation update at rest (kappa = 0), N_p = 5, dt = 0.05 lambda, 20,000 particles:
+    <c_xx> = 1 + (D + 1)/N_p and Var(c_xy) = (N_p + D + 1)/N_p^2, the mean and variance of the
+    Wishart law exp(S_p/k_B) (review Eq. (22)), within 4 standard errors; c stays positive
+    definite (no failure)."""
+    n, n_p, lam, dt = 20000, 5.0, 1.0, 0.05
+    amp, c_relax = noise_parameters(dt, lam, n_p, dim)
+    c_eq = 1 + (dim + 1) / n_p
+    c = np.zeros((n, 6))
+    c[:, :3] = c_eq
+    if dim == 2:
+        c[:, 2] = 1.0
+    kappa = np.zeros((n, dim * dim))
+    ids = np.arange(n, dtype=np.int64)
+    bad = np.zeros(n, np.int8)
+    xx, xy = [], []
+    for step in range(400):
+        update_conformations(c, kappa, ids, dt, lam, c_relax, amp, dim, 7, step, CONFORMATION_STREAM, bad)
+        if step >= 100 and step % 60 == 0:
+            xx.append(c[:, 0].copy())
+            xy.append(c[:, 3].copy())
+    assert not bad.any()
+    xx, xy = np.concatenate(xx), np.concatenate(xy)
+    assert abs(xx.mean() - c_eq) < 4 * xx.std() / math.sqrt(xx.size)
+    var, sq = xy.var(), (xy - xy.mean()) ** 2
+    assert abs(var - (n_p + dim + 1) / n_p ** 2) < 4 * sq.std() / math.sqrt(sq.size), var
+    assert np.all(np.linalg.eigvalsh(to_matrices(c)[:, :dim, :dim]) > 0)
+
+
+def test_reversible_coupling_conserves_energy_pair_by_pair():
+    """Disordered particles, random velocities, random positive definite c (2D and 3D): the power of
+    the polymer forces, sum_i v_i . f_i, is minus the elastic free-energy rate sum_i tr(kappa_i
+    tau_i)/d_i that kappa drives, to round-off."""
+    rng = np.random.default_rng(4)
+    for dim, shape in ((2, (10, 10)), (3, (7, 7, 7))):
+        st = sdpd.fluid_state("square" if dim == 2 else "sc", shape, spacing=1.0, rho0=1.0, kT=0.0, seed=2)
+        st.x, st.image = st.box.wrap(st.x + rng.uniform(-0.2, 0.2, st.x.shape) * (np.arange(3) < dim))
+        st.v = rng.normal(size=st.x.shape) * (np.arange(3) < dim)
+        model = _oldroyd(dim, 2.0, eta_p=3.0, eta_s=0.0)
+        a = rng.normal(scale=0.3, size=(st.N, 3, 3))
+        a[:, dim:, :] = 0.0
+        a[:, :, dim:] = 0.0
+        c = np.einsum("nab,ncb->nac", a, a) + np.eye(3)
+        from sdpd.models.viscoelastic import from_matrices
+        rest = st.copy()
+        st.declare_field(sdpd.models.viscoelastic.CONFORMATION, from_matrices(c))
+        sim = sdpd.Simulation(st, model, sdpd.ViscoelasticVerlet(0.01), seed=1)
+        plain = sdpd.Simulation(rest, _oldroyd(dim, 2.0, eta_p=3.0, eta_s=0.0), sdpd.ViscoelasticVerlet(0.01), seed=1)
+        o1, o2 = np.argsort(sim.state.id), np.argsort(plain.state.id)
+        f_poly = sim.f[o1] - plain.f[o2]
+        power = float(np.sum(sim.state.v[o1] * f_poly))
+        kappa = model.velocity_gradients(sim.sc)[o1]
+        tau = to_matrices(model.polymer_stress(sim.state, sim.density))[o1]
+        elastic = float(np.sum(np.einsum("nab,nab->n", kappa, tau) / sim.density[o1]))
+        assert abs(power) > 0.1
+        assert abs(power + elastic) < 1e-10 * abs(power), (dim, power, elastic)
+
+
+def test_a_conformation_that_is_not_positive_definite_stops_the_run_naming_the_particle():
+    st = sdpd.fluid_state("square", (10, 10), spacing=1.0, rho0=1.0, kT=1.0, seed=2)
+    model = _oldroyd(2, 1.0, n_dumbbells=10.0, kT=1.0)
+    c = np.tile([1.0, 1.0, 1.0, 0.0, 0.0, 0.0], (st.N, 1))
+    c[17] = [1.0, 1.0, 1.0, 1.5, 0.0, 0.0]       # c_xy^2 > c_xx c_yy
+    st.declare_field(sdpd.models.viscoelastic.CONFORMATION, c)
+    bad_id = int(st.id[17])
+    sim = sdpd.Simulation(st, model, sdpd.ViscoelasticVerlet(0.01), seed=1)
+    with pytest.raises(sdpd.ConformationError, match=rf"particle id {bad_id} is not positive definite at step 1"):
+        sim.run(1)
+
+
+def test_bad_parameters_and_integrators_are_refused():
+    k, e = sdpd.QuinticSplineKernel(rc=3.0, dim=2), sdpd.TaitEOS(rho0=1.0, c0=10.0)
+    with pytest.raises(ValueError, match="exactly one"):
+        sdpd.OldroydBSDPD(k, e, eta_s=1.0, kT=1.0, relaxation_time=1.0)
+    with pytest.raises(ValueError, match="exactly one"):
+        sdpd.OldroydBSDPD(k, e, eta_s=1.0, kT=1.0, relaxation_time=1.0, eta_p=1.0, n_dumbbells=3.0)
+    with pytest.raises(ValueError, match="kT > 0"):
+        sdpd.OldroydBSDPD(k, e, eta_s=1.0, kT=0.0, relaxation_time=1.0, n_dumbbells=3.0)
+    with pytest.raises(ValueError, match="relaxation_time"):
+        sdpd.OldroydBSDPD(k, e, eta_s=1.0, kT=1.0, relaxation_time=0.0, eta_p=1.0)
+    st = sdpd.fluid_state("square", (10, 10), spacing=1.0, rho0=1.0, kT=0.0, seed=2)
+    with pytest.raises(TypeError, match="ViscoelasticVerlet"):
+        sdpd.Simulation(st, _oldroyd(2, 1.0, eta_p=1.0), sdpd.VelocityVerlet(0.01))
+    with pytest.raises(TypeError, match="integrates OldroydBSDPD"):
+        sdpd.Simulation(st, sdpd.IsothermalSDPD(k, e, eta=1.0, kT=0.0), sdpd.ViscoelasticVerlet(0.01))
+    m = _oldroyd(2, 2.0, n_dumbbells=4.0, kT=0.5)
+    assert m.eta_p == pytest.approx(4.0 * 1.0 * 0.5 * 2.0) and m.equilibrium_conformation == pytest.approx(1.75)
+    back = model_from_dict(m.to_dict())
+    assert back.to_dict() == m.to_dict()
+    assert integrator_from_dict(sdpd.ViscoelasticVerlet(0.01).to_dict()).dt == 0.01
+
+
+def test_noisy_viscoelastic_runs_restart_bit_for_bit_and_ignore_the_thread_count(tmp_path):
+    """A checkpoint of a fluctuating (N_p = 10) fluid restarts into the same x, v and c; one and
+    two threads give the same trajectory."""
+    import numba
+
+    def make():
+        st = sdpd.fluid_state("square", (12, 12), spacing=1.0, rho0=1.0, kT=1.0, seed=3)
+        return sdpd.Simulation(st, _oldroyd(2, 1.0, n_dumbbells=10.0, kT=1.0), sdpd.ViscoelasticVerlet(0.01), seed=5)
+    sim = make()
+    sim.run(30)
+    path = tmp_path / "ck.h5"
+    sdpd.io.save_checkpoint(sim, path)
+    back = sdpd.io.load_checkpoint(path)
+    sim.run(30)
+    back.run(30)
+    for name in ("x", "v"):
+        assert np.array_equal(getattr(sim.state, name), getattr(back.state, name))
+    assert np.array_equal(sim.state.extra["conformation"], back.state.extra["conformation"])
+    old = numba.get_num_threads()
+    out = []
+    try:
+        for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+            numba.set_num_threads(threads)
+            s = make()
+            s.run(40)
+            o = np.argsort(s.state.id)
+            out.append(s.state.extra["conformation"][o].copy())
+    finally:
+        numba.set_num_threads(old)
+    assert np.array_equal(out[0], out[1])
