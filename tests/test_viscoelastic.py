@@ -2,7 +2,10 @@
 of simple shear against the analytic Oldroyd-B curves, the stationary (Wishart) law of the
 conformation noise, the energy bookkeeping of the reversible coupling, positivity, restarts.
 
-Statistical tolerances.  Wishart test: samples 3 lambda apart (the conformation relaxes as
+Statistical tolerances.  Equilibrium of the full model: block averages over blocks of 10 lambda
+(longer than the velocity and conformation correlation times) give the standard errors of the
+kinetic temperature and of the particle means of c_xx and c_xy^2; 3 of them are allowed, as the
+issue's criterion asks.  Wishart test: samples 3 lambda apart (the conformation relaxes as
 e^(-t/lambda), its second moments as e^(-2t/lambda): correlations below 5%), so the standard
 error of a mean over n samples is the sample standard deviation over sqrt(n), and of a variance
 the standard deviation of (x - mean)^2 over sqrt(n); the test allows 4 of them.
@@ -16,7 +19,7 @@ import sdpd
 from sdpd.boundaries.lees_edwards import LeesEdwards, shear_velocities
 from sdpd.integrators.viscoelastic import CONFORMATION_STREAM, noise_parameters, update_conformations
 from sdpd.io.checkpoint_tables import integrator_from_dict, model_from_dict
-from sdpd.models.viscoelastic import to_matrices
+from sdpd.models.viscoelastic import from_matrices, to_matrices
 
 
 def _oldroyd(dim, lam, eta_p=None, n_dumbbells=None, kT=0.0, eta_s=1.0, c0=10.0):
@@ -109,7 +112,6 @@ def test_reversible_coupling_conserves_energy_pair_by_pair():
         a[:, dim:, :] = 0.0
         a[:, :, dim:] = 0.0
         c = np.einsum("nab,ncb->nac", a, a) + np.eye(3)
-        from sdpd.models.viscoelastic import from_matrices
         rest = st.copy()
         st.declare_field(sdpd.models.viscoelastic.CONFORMATION, from_matrices(c))
         sim = sdpd.Simulation(st, model, sdpd.ViscoelasticVerlet(0.01), seed=1)
@@ -159,15 +161,21 @@ def test_bad_parameters_and_integrators_are_refused():
 
 
 def test_noisy_viscoelastic_runs_restart_bit_for_bit_and_ignore_the_thread_count(tmp_path):
-    """A checkpoint of a fluctuating (N_p = 10) fluid restarts into the same x, v and c; one and
-    two threads give the same trajectory."""
+    """The conformation is in the GSD frames; a checkpoint of a fluctuating (N_p = 10) fluid
+    restarts into the same x, v and c; one and two threads give the same trajectory."""
     import numba
 
     def make():
         st = sdpd.fluid_state("square", (12, 12), spacing=1.0, rho0=1.0, kT=1.0, seed=3)
         return sdpd.Simulation(st, _oldroyd(2, 1.0, n_dumbbells=10.0, kT=1.0), sdpd.ViscoelasticVerlet(0.01), seed=5)
     sim = make()
+    sim.writers.append(sdpd.GSDWriter(tmp_path / "t.gsd", period=10))
     sim.run(30)
+    import gsd.hoomd
+    sim.writers[0].close()
+    sim.writers.clear()
+    with gsd.hoomd.open(tmp_path / "t.gsd") as traj:
+        assert traj[-1].log["particles/conformation"].shape == (sim.state.N, 6)
     path = tmp_path / "ck.h5"
     sdpd.io.save_checkpoint(sim, path)
     back = sdpd.io.load_checkpoint(path)
@@ -188,3 +196,46 @@ def test_noisy_viscoelastic_runs_restart_bit_for_bit_and_ignore_the_thread_count
     finally:
         numba.set_num_threads(old)
     assert np.array_equal(out[0], out[1])
+
+
+def _equilibrium(dim, shape, n_p, t_run, seed):
+    """A fluctuating fluid at rest (kT = 1, lambda = 1, dt = 0.01): block means (10 lambda) of
+    T_kin, the particle means of c_xx and c_xy^2, sampled every lambda/2 after 10 lambda."""
+    st = sdpd.fluid_state("square" if dim == 2 else "sc", shape, spacing=1.0, rho0=1.0, kT=1.0, seed=seed)
+    model = _oldroyd(dim, 1.0, n_dumbbells=n_p, kT=1.0)
+    sdpd.set_num_threads(1)
+    sim = sdpd.Simulation(st, model, sdpd.ViscoelasticVerlet(0.01), seed=seed)
+    sim.run(1000)
+    T, xx, xy2 = [], [], []
+    for _ in range(int(2 * t_run)):
+        sim.run(50)
+        T.append(sim.thermo()["kT"])
+        c = sim.state.extra["conformation"]
+        xx.append(c[:, 0].mean())
+        xy2.append((c[:, 3] ** 2).mean())
+    blocks = lambda a: np.asarray(a)[: len(a) // 20 * 20].reshape(-1, 20).mean(1)
+    return [(b.mean(), b.std(ddof=1) / math.sqrt(b.size)) for b in map(blocks, (T, xx, xy2))], model
+
+
+def _check_equilibrium(dim, shape, n_p, t_run, seed=2):
+    stats, _ = _equilibrium(dim, shape, n_p, t_run, seed)
+    (T, T_err), (xx, xx_err), (xy2, xy2_err) = stats
+    assert abs(T - 1.0) < 0.01 and T_err < 0.004, (T, T_err)
+    c_eq = 1 + (dim + 1) / n_p
+    assert abs(xx - c_eq) < 3 * xx_err, (xx, xx_err, c_eq)
+    var = (n_p + dim + 1) / n_p ** 2
+    assert abs(xy2 - var) < 3 * xy2_err, (xy2, xy2_err, var)
+
+
+def test_fluctuating_fluid_at_rest_has_the_stationary_law_and_its_temperature():
+    """2D, 16 x 16, N_p = 5, 300 lambda: T_kin within 1% of kT (resolved: its error below 0.4%),
+    <c_xx> = 1 + 3/N_p and <c_xy^2> = (N_p + 3)/N_p^2 within 3 errors."""
+    _check_equilibrium(2, (16, 16), 5.0, 300)
+
+
+@pytest.mark.slow
+def test_fluctuating_fluid_at_rest_in_3d_and_at_more_dumbbells():
+    """3D 10^3 with N_p = 5 and 2D with N_p = 50 (G = 50 kT per particle volume: the stiff
+    coupling whose lagged force heated the fluid by 9% before the extrapolation), 1000 lambda."""
+    _check_equilibrium(3, (10, 10, 10), 5.0, 1000)
+    _check_equilibrium(2, (16, 16), 50.0, 1000)

@@ -1,7 +1,7 @@
 """Velocity Verlet with the conformation tensors of :class:`sdpd.models.OldroydBSDPD`
 (docs/viscoelastic.md).
 
-One step of length dt:
+One step of length dt::
 
     x, v    velocity Verlet (lambda = 1/2) with the forces of the pass, whose polymer stress is
             that of c at the pass

@@ -4,7 +4,7 @@ docs/viscoelastic.md).
 
 Each particle carries, besides x_i and v_i, the conformation tensor c_i (symmetric, positive
 definite, D x D) of the N_p elastic dumbbells it contains.  With the isothermal SDPD pair terms
-of :class:`sdpd.models.IsothermalSDPD` for the pressure and the solvent viscosity eta_s:
+of :class:`sdpd.models.IsothermalSDPD` for the pressure and the solvent viscosity eta_s::
 
     kappa_i^ab = (1/d_i) sum_j v_ij^a r_ij^b F_ij                    (SPH estimate of dv^a/dx^b)
     tau_i      = G_i (c_i - I),     G_i = (eta_p / lambda) rho_i / rho0     (polymer stress)
