@@ -239,3 +239,26 @@ def test_fluctuating_fluid_at_rest_in_3d_and_at_more_dumbbells():
     coupling whose lagged force heated the fluid by 9% before the extrapolation), 1000 lambda."""
     _check_equilibrium(3, (10, 10, 10), 5.0, 1000)
     _check_equilibrium(2, (16, 16), 50.0, 1000)
+
+
+def test_case_files_build_the_oldroyd_b_fluid_and_refuse_what_it_does_not_run_with():
+    """[viscoelastic]: OldroydBSDPD + ViscoelasticVerlet with model.eta as eta_s; the cross-checks."""
+    from sdpd.config import loads_case
+    from sdpd.config.build import build_simulation
+    from sdpd.config.cases import CASES
+    from sdpd.config.schema import CaseError
+    base = CASES["viscoelastic_shear2d"]
+    sim = build_simulation(loads_case(base))
+    assert isinstance(sim.model, sdpd.OldroydBSDPD) and isinstance(sim.integrator, sdpd.ViscoelasticVerlet)
+    assert sim.model.eta_s == 1.0 and sim.model.eta_p == 1.0 and sim.model.relaxation_time == 10.0
+    noisy = base.replace("eta_p = 1.0 ", "n_dumbbells = 20.0 ").replace("kT = 0.0", "kT = 0.01")
+    m = build_simulation(loads_case(noisy)).model
+    assert m.n_dumbbells == 20.0 and m.eta_p == pytest.approx(20.0 * 1.0 * 0.01 * 10.0)
+    for text, message in (
+            (base.replace("eta_p = 1.0 ", "eta_p = 1.0\nn_dumbbells = 3.0 "), r"exactly one of eta_p"),
+            (base.replace("eta_p = 1.0 ", "n_dumbbells = 3.0 "), r"viscoelastic\.n_dumbbells: .*model\.kT > 0"),
+            (base.replace("relaxation_time = 10.0", "relaxation_time = 0.0"), r"set viscoelastic\.relaxation_time"),
+            (base + "\n[thermal]\nenabled = true\n", r"is isothermal"),
+            (base.replace("[model]\n", "[model]\nviscous = \"central\"\n"), r"model\.viscous")):
+        with pytest.raises(CaseError, match=message):
+            loads_case(text)

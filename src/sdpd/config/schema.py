@@ -239,6 +239,15 @@ SCHEMA = {
         "log_period": Key("int", 100, "steps between rows of chains.csv (per chain: R_g^2, end-to-end "
                           "vector, longest bond, first Rouse mode); 0 = none", minimum=0),
     },
+    "viscoelastic": {
+        "relaxation_time": Key("float", 0.0, "lambda of the Oldroyd-B fluid (docs/viscoelastic.md): each particle "
+                               "carries a conformation tensor and the polymer stress; model.eta is then the "
+                               "solvent viscosity eta_s; 0 = a Newtonian fluid", "time", minimum=0),
+        "eta_p": Key("float", None, "polymer viscosity of the deterministic Oldroyd-B fluid (no noise on the "
+                     "conformation); give this or n_dumbbells", _VISC, minimum=0, exclusive=True),
+        "n_dumbbells": Key("float", None, "N_p, dumbbells per particle, of the fluctuating fluid: the "
+                           "conformation noise at model.kT, eta_p = N_p rho0/m kT lambda", minimum=0, exclusive=True),
+    },
     "profile": {
         "bins": Key("int", 0, "slabs along y of the profile written to profile.csv at the end "
                     "(density, velocity, temperature, kinetic stress, errors; vx_exact where the "
@@ -293,7 +302,7 @@ SCHEMA = {
 #: the pair models of [model] type
 MODEL_TYPES = ("sdpd", "dpd", "mdpd", "dpde")
 #: the tables of SDPD models only; a DPD-family case (model.type dpd, mdpd, dpde) has none of them
-SDPD_ONLY_TABLES = ("eos", "kernel", "thermal", "walls", "flow", "chains", "profile")
+SDPD_ONLY_TABLES = ("eos", "kernel", "thermal", "walls", "flow", "chains", "viscoelastic", "profile")
 
 _DPD_KT = Key("float", 1.0, "k_B T of the thermostat (0 = no random force); also the initial "
               "Maxwell-Boltzmann temperature", "energy", minimum=0)

@@ -378,6 +378,7 @@ def _cross_checks(case, errors):
     s = case["system"]
     if s["from"] is not None:  # the lattice checks are made against the file (file_checks)
         _thermal_checks(case, errors)
+        _viscoelastic_checks(case, errors)
         _common_checks(case, errors)
         return
     if s["lattice"] is None:
@@ -398,6 +399,7 @@ def _cross_checks(case, errors):
     _physical_checks(case, errors, lat_dim)
     _flow_checks(case, errors)
     _chain_checks(case, errors)
+    _viscoelastic_checks(case, errors)
     _common_checks(case, errors)
     if m["zeta"] > (D + 2) * m["eta"] / D:
         errors.append(CaseError(f"model.zeta: {m['zeta']:g} exceeds (D+2) eta / D = "
@@ -405,6 +407,11 @@ def _cross_checks(case, errors):
                                 f"- zeta would be negative (docs/model.md)"))
 
 
+
+
+def _viscoelastic_checks(case, errors):
+    from .viscous import check_viscoelastic
+    check_viscoelastic(case, errors)
 
 
 def _chain_checks(case, errors):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from .schema import CaseError
 
-__all__ = ["check_viscous", "isothermal_model", "central_zeta"]
+__all__ = ["check_viscous", "isothermal_model", "central_zeta", "is_viscoelastic", "check_viscoelastic"]
 
 
 def central_zeta(eta: float, dim: int) -> float:
@@ -57,6 +57,38 @@ def check_viscous(case) -> None:
                             f"lambda = 1/2); remove integrator.lam")
 
 
+def is_viscoelastic(case) -> bool:
+    return case.get("viscoelastic", {}).get("relaxation_time", 0.0) > 0.0
+
+
+def check_viscoelastic(case, errors) -> None:
+    """Cross-checks of the [viscoelastic] table (appends CaseErrors; docs/viscoelastic.md)."""
+    ve = case.get("viscoelastic", {})
+    given = [k for k in ("eta_p", "n_dumbbells") if ve.get(k) is not None]
+    if not is_viscoelastic(case):
+        if given:
+            errors.append(CaseError(f"viscoelastic.{given[0]}: set viscoelastic.relaxation_time > 0 for an "
+                                    f"Oldroyd-B fluid"))
+        return
+    if len(given) != 1:
+        errors.append(CaseError("viscoelastic.eta_p: give exactly one of eta_p (deterministic Oldroyd-B) and "
+                                "n_dumbbells (conformation noise at model.kT)"))
+    if ve.get("n_dumbbells") is not None and case["model"]["kT"] <= 0.0:
+        errors.append(CaseError("viscoelastic.n_dumbbells: the conformation noise and G = N_p d kT need "
+                                "model.kT > 0; use viscoelastic.eta_p for the deterministic fluid"))
+    why = "viscoelastic.relaxation_time: the Oldroyd-B fluid"
+    if case.get("walls", {}).get("type", "none") != "none":
+        errors.append(CaseError(f"{why} runs in a periodic box (with a body force or Lees-Edwards shear); "
+                                f"there is no viscoelastic wall model yet (walls.type = \"none\")"))
+    if case.get("thermal", {}).get("enabled"):
+        errors.append(CaseError(f"{why} is isothermal; set thermal.enabled = false"))
+    if case["model"]["viscous"] != "espanol_revenga":
+        errors.append(CaseError(f"{why} has the Espanol-Revenga solvent friction; set model.viscous = "
+                                f"\"espanol_revenga\""))
+    if case["integrator"]["lam"] != 0.5:
+        errors.append(CaseError(f"{why} is integrated by ViscoelasticVerlet (lambda = 1/2); remove integrator.lam"))
+
+
 def isothermal_model(case, kernel, eos, spacing, walls=None):
     """(model, integrator) of an isothermal SDPD case: ``model.viscous`` of the [model] table,
     ``walls`` a Channel or CurvedWalls (with the [walls] table's beta_max and noise) or None.
@@ -86,6 +118,16 @@ def isothermal_model(case, kernel, eos, spacing, walls=None):
             model = WallSpinSDPD(kernel, eos, m["eta"], m["kT"], spacing, walls, **common, **wall)
         return model, SpinVerlet(dt=i["dt"])
     common = dict(zeta=m["zeta"], noise=m["noise"], distribution=m["distribution"])
+    if is_viscoelastic(case):
+        from ..integrators.viscoelastic import ViscoelasticVerlet
+        from ..models.viscoelastic import OldroydBSDPD
+        ve = case["viscoelastic"]
+        if walls is not None:
+            raise CaseError("viscoelastic.relaxation_time: there is no viscoelastic wall model yet")
+        model = OldroydBSDPD(kernel, eos, eta_s=m["eta"], kT=m["kT"], relaxation_time=ve["relaxation_time"],
+                             eta_p=ve.get("eta_p"), n_dumbbells=ve.get("n_dumbbells"), mass=eos.rho0 * spacing ** kernel.dim,
+                             **common)
+        return model, ViscoelasticVerlet(dt=i["dt"])
     if walls is None:
         model = IsothermalSDPD(kernel, eos, eta=m["eta"], kT=m["kT"], **common)
     else:

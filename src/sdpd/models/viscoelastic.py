@@ -253,7 +253,7 @@ class OldroydBSDPD(IsothermalSDPD):
                "c_xx": c[0], "c_yy": c[1], "c_xy": c[3]}
         if self.dim == 3:
             out.update({"tau_zz": mean[2], "N2_p": mean[1] - mean[2]})
-        return out
+        return {k: float(v) for k, v in out.items()}
 
     def to_dict(self) -> dict:
         d = super().to_dict()
