@@ -38,6 +38,7 @@ from .boundaries.walls import Channel, WallForceLogger, channel_state  # noqa: E
 from .boundaries.curved import (CurvedWalls, CylinderWall, SphereWall, WallTorqueLogger,  # noqa: E402
                                 pipe_state, taylor_couette_state)
 from .boundaries.lees_edwards import LeesEdwards  # noqa: E402
+from .boundaries.oscillatory_shear import HomogeneousShearForce, OscillatoryLeesEdwards  # noqa: E402
 # integrators, time step, observables
 from .integrators.schemes import ThermalSplitting, VelocityVerlet  # noqa: E402
 from .integrators.spin import SpinVerlet  # noqa: E402
@@ -73,7 +74,7 @@ __all__ = [
     "FENEBond", "HarmonicAngle", "PairForce",
     # walls and boundaries
     "Channel", "channel_state", "CylinderWall", "SphereWall", "CurvedWalls", "taylor_couette_state",
-    "pipe_state", "LeesEdwards",
+    "pipe_state", "LeesEdwards", "OscillatoryLeesEdwards", "HomogeneousShearForce",
     # integrators, time step, observables
     "VelocityVerlet", "ThermalSplitting", "SpinVerlet", "ViscoelasticVerlet", "timestep_limits", "check_timestep", "TimeStepError",
     "SlabMeanFlow", "RingMeanFlow", "ShearFlow",

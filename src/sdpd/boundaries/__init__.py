@@ -1,2 +1,3 @@
 """Boundaries: planar walls of frozen particles (:mod:`.walls`), curved walls — cylinders and
-spheres (:mod:`.curved`) — and the Lees-Edwards sheared periodic boundary (:mod:`.lees_edwards`)."""
+spheres (:mod:`.curved`) — the Lees-Edwards sheared periodic boundary (:mod:`.lees_edwards`) and its
+oscillatory form (:mod:`.oscillatory_shear`)."""

@@ -218,7 +218,8 @@ def _build(sim, meta, extras, block, model_d, forces, hooks, ops, nl, le, sheare
         a["meta"] = json.dumps(meta or {}, sort_keys=True)
         if le is not None:
             a["lees_edwards"] = json.dumps({"shear_rate": le.shear_rate, "active": bool(le.active),
-                                            "time": le.time, "crossings": int(le.crossings)})
+                                            "time": le.time, "crossings": int(le.crossings),
+                                            "boundary": le.to_dict()})
         g = f.create_group("state")
         g["box"] = np.asarray(st.box.lengths, dtype=np.float64)
         for name in ("x", "v", "image", "mass", "id", "type"):
@@ -443,8 +444,13 @@ def load_checkpoint(path, model=None, integrator=None, reopen_operations: bool =
     le = None
     if info["lees_edwards"] is not None:
         from ..boundaries.lees_edwards import LeesEdwards
+        from ..boundaries.oscillatory_shear import OscillatoryLeesEdwards
         led = info["lees_edwards"]
-        le = LeesEdwards(led["shear_rate"], active=led["active"])
+        spec = led.get("boundary", {})
+        if spec.get("type") == "oscillatory_lees_edwards":
+            le = OscillatoryLeesEdwards(spec["strain_amplitude"], spec["angular_frequency"])
+        else:
+            le = LeesEdwards(led["shear_rate"], active=led["active"])
     # the constructor evaluates forces once (and sorts the particles); all of it is replaced below
     sim = Simulation(state, model, integrator, seed=info["seed"], skin=info["skin"],
                      dt_policy="ignore", step=step, lees_edwards=le)
