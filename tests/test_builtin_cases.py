@@ -384,12 +384,46 @@ def check_viscoelastic_shear(name, tmp_path):
     assert np.all(c[:, 0] > 0) and np.all(c[:, 0] * c[:, 1] - c[:, 3] ** 2 > 0)
 
 
+def check_viscoelastic_poiseuille(name, tmp_path):
+    """Start-up of Poiseuille flow of the Oldroyd-B fluid between walls, 15,000 steps = 6 lambda:
+    in every trajectory frame the mean velocity of the fluid within Delta of the centre line
+    follows the Waters-King series (sdpd.analysis.reference_flows.oldroyd_b_poiseuille_transient,
+    at the particles' mean y) within 5% of its peak (measured 1.7%), through the overshoot to
+    1.94 times the steady value and the undershoot; no pairing; the fluid stays between the walls,
+    whose particles keep c = I."""
+    import gsd.hoomd
+    from sdpd.analysis.reference_flows import oldroyd_b_poiseuille_transient
+    out, summary = _run(name, tmp_path)
+    case = _case(name)
+    ve, m, s = case["viscoelastic"], case["model"], case["system"]
+    wall = math.ceil(case["kernel"]["rc_over_spacing"] - 1e-9) * s["spacing"]
+    H = s["n"][1] * s["spacing"]
+    t, u, y = [], [], []
+    with gsd.hoomd.open(str(out / "trajectory.gsd")) as traj:
+        for frame in traj:
+            fluid = frame.particles.typeid == 0
+            yp = frame.particles.position[fluid, 1] + 0.5 * frame.configuration.box[1] - wall
+            mid = np.abs(yp - 0.5 * H) < s["spacing"]
+            t.append(frame.log["sdpd/time"][0])
+            u.append(frame.particles.velocity[fluid, 0][mid].mean())
+            y.append(yp[mid].mean())
+            assert yp.min() > 0 and yp.max() < H
+            walls = frame.log["particles/conformation"][~fluid]
+            assert np.array_equal(walls, np.tile([1.0, 1.0, 1.0, 0.0, 0.0, 0.0], (walls.shape[0], 1)))
+    ref = oldroyd_b_poiseuille_transient([np.mean(y)], t, case["flow"]["body_force"], s["rho0"], m["eta"],
+                                         ve["eta_p"], ve["relaxation_time"], H)[:, 0]
+    assert len(t) > 20 and ref.max() > 1.8 * ref[-1]
+    assert np.abs(np.array(u) - ref).max() < 0.05 * ref.max(), np.abs(np.array(u) - ref).max() / ref.max()
+    assert summary["pairing"]["paired_fraction"] < 0.01
+
+
 CHECKS = {"liquid2d": check_liquid, "smoke": check_liquid, "thermal_step3d": check_thermal_step,
           "poiseuille2d": check_poiseuille, "couette2d": check_couette,
           "reverse_poiseuille2d": check_reverse_poiseuille, "shear2d": check_shear,
           "taylor_couette2d": check_taylor_couette, "sedimentation3d": check_sedimentation,
           "suspension2d": check_suspension, "polymer3d": check_polymer, "polymer_shear2d": check_polymer_shear,
-          "viscoelastic_shear2d": check_viscoelastic_shear, "dpd_water": check_dpd_water,
+          "viscoelastic_shear2d": check_viscoelastic_shear,
+          "viscoelastic_poiseuille2d": check_viscoelastic_poiseuille, "dpd_water": check_dpd_water,
           "mdpd_slab": check_mdpd_slab}
 
 

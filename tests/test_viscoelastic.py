@@ -86,7 +86,7 @@ def test_conformation_noise_samples_the_wishart_law(dim):
     bad = np.zeros(n, np.int8)
     xx, xy = [], []
     for step in range(400):
-        update_conformations(c, kappa, ids, dt, lam, c_relax, amp, dim, 7, step, CONFORMATION_STREAM, bad)
+        update_conformations(c, kappa, ids, np.ones(n), dt, lam, c_relax, amp, dim, 7, step, CONFORMATION_STREAM, bad)
         if step >= 100 and step % 60 == 0:
             xx.append(c[:, 0].copy())
             xy.append(c[:, 3].copy())

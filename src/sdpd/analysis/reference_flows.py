@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["poiseuille_profile", "poiseuille_transient", "couette_profile",
-           "reverse_poiseuille_profile"]
+           "reverse_poiseuille_profile", "oldroyd_b_poiseuille_transient"]
 
 
 def poiseuille_profile(yp, g: float, nu: float, H: float):
@@ -44,3 +44,29 @@ def reverse_poiseuille_profile(y, g: float, nu: float, Ly: float):
     lower = y < h
     yp = np.where(lower, y, y - h)
     return np.where(lower, 1.0, -1.0) * g / (2.0 * nu) * yp * (h - yp)
+
+
+def oldroyd_b_poiseuille_transient(yp, t, g: float, rho: float, eta_s: float, eta_p: float, lam: float, H: float,
+                                   n_terms: int = 400):
+    """Start-up from rest of plane Poiseuille flow of an Oldroyd-B fluid (Waters & King, Rheol.
+    Acta 9, 345, 1970), by its eigenfunction series: u = sum_n a_n(t) sin(k_n y'),
+    tau_xy = sum_n b_n(t) cos(k_n y'), k_n = n pi/H (n odd: the body force g's modes
+    g_n = 4 g/(n pi)), each mode the linear system
+
+        rho a_n' = rho g_n - eta_s k_n^2 a_n - k_n b_n,     lambda b_n' + b_n = eta_p k_n a_n,
+
+    solved exactly from a_n = b_n = 0 (a matrix exponential per mode).  ``yp``: positions
+    y' = y - lo in [0, H] (an array), ``t``: times (an array); returns u_x, shape (len(t), len(yp))
+    [length/time].  The steady state is the Newtonian profile of eta = eta_s + eta_p."""
+    from scipy.linalg import expm
+    yp = np.atleast_1d(np.asarray(yp, float))
+    t = np.atleast_1d(np.asarray(t, float))
+    u = np.zeros((t.size, yp.size))
+    for m in range(n_terms):
+        n = 2 * m + 1
+        k = n * np.pi / H
+        M = np.array([[-eta_s / rho * k * k, -k / rho], [eta_p * k / lam, -1.0 / lam]])
+        x_inf = -np.linalg.solve(M, np.array([4.0 * g / (n * np.pi), 0.0]))   # the steady mode
+        a = np.array([x_inf[0] - (expm(M * tt) @ x_inf)[0] for tt in t])
+        u += a[:, None] * np.sin(k * yp)[None, :]
+    return u

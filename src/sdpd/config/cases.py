@@ -26,7 +26,7 @@ DEFAULT_CASE = "liquid3d"
 #: the built-in cases in the order ``sdpd cases`` lists them (each is ``builtin/NAME.toml``)
 CASE_NAMES = ("liquid3d", "liquid3d_lammps", "liquid2d", "smoke", "thermal_step3d", "poiseuille2d",
               "couette2d", "reverse_poiseuille2d", "shear2d", "taylor_couette2d", "sedimentation3d", "suspension2d",
-              "polymer3d", "polymer_shear2d", "viscoelastic_shear2d", "dpd_water",
+              "polymer3d", "polymer_shear2d", "viscoelastic_shear2d", "viscoelastic_poiseuille2d", "dpd_water",
               "mdpd_slab", "water_microchannel")
 
 
@@ -45,7 +45,7 @@ BODY_CASES = ("sedimentation3d", "suspension2d")
 #: the polymer cases (docs/polymers.md)
 POLYMER_CASES = ("polymer3d", "polymer_shear2d")
 #: the viscoelastic (Oldroyd-B) cases (docs/viscoelastic.md)
-VISCOELASTIC_CASES = ("viscoelastic_shear2d",)
+VISCOELASTIC_CASES = ("viscoelastic_shear2d", "viscoelastic_poiseuille2d")
 #: the DPD-family cases (model.type = "dpd", "mdpd"; docs/dpd.md)
 DPD_CASES = ("dpd_water", "mdpd_slab")
 

@@ -6,13 +6,15 @@ Español–Revenga, the central-force and the spin forms.
 ``model.viscous``   bulk (and Lees–Edwards, body forces)   with ``[walls]`` (planar or curved)
 ==================  =====================================  ======================================
 espanol_revenga     IsothermalSDPD + VelocityVerlet        WallSDPD + VelocityVerlet
+[viscoelastic]      OldroydBSDPD + ViscoelasticVerlet      WallOldroydBSDPD + ViscoelasticVerlet
 central             CentralSDPD + VelocityVerlet           WallCentralSDPD + VelocityVerlet
 spin                SpinSDPD + SpinVerlet                  WallSpinSDPD + SpinVerlet
 ==================  =====================================  ======================================
 
 With ``[thermal] enabled`` the central form is ThermalSDPD with zeta = (D+2) eta/D, for which
 its a coefficient is 0 and every pair force is along e_ij (docs/thermal.md); the spin form has
-no thermal variant.
+no thermal variant.  A [viscoelastic] table (with the Español–Revenga form) selects the Oldroyd-B
+fluid (docs/viscoelastic.md).
 """
 from __future__ import annotations
 
@@ -77,9 +79,10 @@ def check_viscoelastic(case, errors) -> None:
         errors.append(CaseError("viscoelastic.n_dumbbells: the conformation noise and G = N_p d kT need "
                                 "model.kT > 0; use viscoelastic.eta_p for the deterministic fluid"))
     why = "viscoelastic.relaxation_time: the Oldroyd-B fluid"
-    if case.get("walls", {}).get("type", "none") != "none":
-        errors.append(CaseError(f"{why} runs in a periodic box (with a body force or Lees-Edwards shear); "
-                                f"there is no viscoelastic wall model yet (walls.type = \"none\")"))
+    wt = case.get("walls", {}).get("type", "none")
+    if wt not in ("none", "channel"):
+        errors.append(CaseError(f"{why} runs in a periodic box or between planar walls (walls.type = \"none\" "
+                                f"or \"channel\"), got walls.type = {wt!r}"))
     if case.get("thermal", {}).get("enabled"):
         errors.append(CaseError(f"{why} is isothermal; set thermal.enabled = false"))
     if case["model"]["viscous"] != "espanol_revenga":
@@ -122,11 +125,16 @@ def isothermal_model(case, kernel, eos, spacing, walls=None):
         from ..integrators.viscoelastic import ViscoelasticVerlet
         from ..models.viscoelastic import OldroydBSDPD
         ve = case["viscoelastic"]
-        if walls is not None:
-            raise CaseError("viscoelastic.relaxation_time: there is no viscoelastic wall model yet")
-        model = OldroydBSDPD(kernel, eos, eta_s=m["eta"], kT=m["kT"], relaxation_time=ve["relaxation_time"],
-                             eta_p=ve.get("eta_p"), n_dumbbells=ve.get("n_dumbbells"), mass=eos.rho0 * spacing ** kernel.dim,
-                             **common)
+        polymer = dict(eta_p=ve.get("eta_p"), n_dumbbells=ve.get("n_dumbbells"), mass=eos.rho0 * spacing ** kernel.dim)
+        if walls is None:
+            model = OldroydBSDPD(kernel, eos, eta_s=m["eta"], kT=m["kT"], relaxation_time=ve["relaxation_time"],
+                                 **polymer, **common)
+        else:
+            from ..models.viscoelastic_walls import WallOldroydBSDPD
+            if getattr(walls, "curved", False):
+                raise CaseError("viscoelastic.relaxation_time: the Oldroyd-B fluid has planar walls only")
+            model = WallOldroydBSDPD(kernel, eos, m["eta"], m["kT"], ve["relaxation_time"], walls, **polymer,
+                                     **common, **wall)
         return model, ViscoelasticVerlet(dt=i["dt"])
     if walls is None:
         model = IsothermalSDPD(kernel, eos, eta=m["eta"], kT=m["kT"], **common)

@@ -78,15 +78,17 @@ def _cholesky(c, L, D):
 
 
 @nb.njit(cache=True, parallel=True)
-def update_conformations(c6, kappa, ids, dt, lam, c_relax, amp, dim, seed, step, stream, bad):
+def update_conformations(c6, kappa, ids, inv_m, dt, lam, c_relax, amp, dim, seed, step, stream, bad):
     """The three sub-steps of the module docstring on every particle's c (N, 6) in place, kappa
     (N, D*D) row-major, relaxation towards ``c_relax`` I; ``amp`` = sqrt(dt/(lambda N_p)) (0: no
-    noise).  bad[i] = 1 where c_i is not positive definite to the Cholesky factorisation (c_i
-    is then left unchanged)."""
+    noise).  Frozen particles (inv_m = 0: walls) keep their c.  bad[i] = 1 where c_i is not
+    positive definite to the Cholesky factorisation (c_i is then left unchanged)."""
     n = c6.shape[0]
     decay = math.exp(-dt / lam)
     skey = step_key(seed, step, stream)
     for i in nb.prange(n):
+        if inv_m[i] == 0.0:
+            continue
         c = np.zeros((3, 3))
         A = np.zeros((3, 3))
         t = np.zeros((3, 3))
@@ -206,7 +208,7 @@ class ViscoelasticVerlet(Integrator):
         new = c.copy()
         bad = np.zeros(st.N, dtype=np.int8)
         amp, c_relax = noise_parameters(self.dt, model.relaxation_time, model.n_dumbbells, st.dim)
-        update_conformations(new, np.ascontiguousarray(sim.sc[:, : st.dim ** 2]), st.id, self.dt,
+        update_conformations(new, np.ascontiguousarray(sim.sc[:, : st.dim ** 2]), st.id, sim.inverse_masses, self.dt,
                              model.relaxation_time, c_relax, amp, st.dim, sim.seed, sim.step,
                              CONFORMATION_STREAM, bad)
         if bad.any():
