@@ -27,13 +27,18 @@ def _oldroyd(dim, lam, eta_p=None, n_dumbbells=None, kT=0.0, eta_s=1.0, c0=10.0)
                              eta_s=eta_s, kT=kT, relaxation_time=lam, eta_p=eta_p, n_dumbbells=n_dumbbells)
 
 
-def _startup(dim, n, wi, shear_rate, t_end, dt=0.02, eta_p=1.0):
-    """Deterministic start-up of simple shear under Lees-Edwards: (times, tau_xy, N1, model)."""
+def _startup(dim, n, wi, shear_rate, t_end, dt=0.02, eta_p=1.0, n_dumbbells=None):
+    """Start-up of simple shear under Lees-Edwards, deterministic (or, with ``n_dumbbells``, with
+    the conformation and solvent noise at the kT that gives ``eta_p``): (times, tau_xy, N1, model)."""
     lam = wi / shear_rate
     shape = (n, n) if dim == 2 else (n, n, n)
-    st = sdpd.fluid_state("square" if dim == 2 else "sc", shape, spacing=1.0, rho0=1.0, kT=0.0, seed=1)
+    kT = 0.0 if n_dumbbells is None else eta_p / (n_dumbbells * lam)
+    st = sdpd.fluid_state("square" if dim == 2 else "sc", shape, spacing=1.0, rho0=1.0, kT=kT, seed=1)
     shear_velocities(st, shear_rate)
-    model = _oldroyd(dim, lam, eta_p=eta_p)
+    if n_dumbbells is None:
+        model = _oldroyd(dim, lam, eta_p=eta_p)
+    else:
+        model = _oldroyd(dim, lam, n_dumbbells=n_dumbbells, kT=kT)
     sdpd.set_num_threads(1)
     sim = sdpd.Simulation(st, model, sdpd.ViscoelasticVerlet(dt), seed=1, lees_edwards=LeesEdwards(shear_rate))
     every = max(1, int(round(t_end / dt / 10)))
@@ -58,6 +63,18 @@ def test_startup_of_simple_shear_follows_oldroyd_b(wi, shear_rate, t_over_lambda
     exact_n1 = 2 * model.eta_p * lam * shear_rate ** 2 * (1 - (1 + s) * np.exp(-s))
     assert np.abs(txy / exact_xy - 1).max() < 0.03, txy / exact_xy
     assert np.abs(n1 / exact_n1 - 1).max() < 0.03, n1 / exact_n1
+
+
+def test_startup_of_simple_shear_with_fluctuations_at_large_n_dumbbells():
+    """Wi = 1 with N_p = 10^5 dumbbells per particle at kT = 10^-6 (eta_p = 1): the fluctuating
+    model follows the Oldroyd-B curves within 3% (its deterministic limit), the conformation noise
+    averaging out over the 400 particles: at the first sample (t = lambda/3) the standard error of
+    the mean c_xx - c_yy, 2/sqrt(400 N_p), is 0.6% of N1/G, so 3% is 5 of them."""
+    t, txy, n1, model = _startup(2, 20, 1.0, 0.1, 30.0, n_dumbbells=1e5)
+    assert model.eta_p == pytest.approx(1.0)
+    s = t / 10.0
+    assert np.abs(txy / (0.1 * (1 - np.exp(-s))) - 1).max() < 0.03, txy
+    assert np.abs(n1 / (2 * 10.0 * 0.01 * (1 - (1 + s) * np.exp(-s))) - 1).max() < 0.03, n1
 
 
 def test_startup_of_simple_shear_in_3d():
@@ -123,6 +140,7 @@ def test_reversible_coupling_conserves_energy_pair_by_pair():
         tau = to_matrices(model.polymer_stress(sim.state, sim.density))[o1]
         elastic = float(np.sum(np.einsum("nab,nab->n", kappa, tau) / sim.density[o1]))
         assert abs(power) > 0.1
+        assert np.abs(sim.f.sum(0)).max() < 1e-12 * np.abs(sim.f).max() * st.N   # momentum
         assert abs(power + elastic) < 1e-10 * abs(power), (dim, power, elastic)
 
 
