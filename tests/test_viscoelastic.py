@@ -349,3 +349,30 @@ def test_oscillatory_shear_restarts_bit_for_bit(tmp_path):
         st = sdpd.fluid_state("square", (12, 12), spacing=1.0, rho0=1.0, kT=0.1, seed=3)
         sdpd.Simulation(st, _oldroyd(2, 5.0, eta_p=1.0), sdpd.ViscoelasticVerlet(0.01),
                         forces=[sdpd.HomogeneousShearForce()])
+
+
+def test_slab_profiles_carry_the_polymer_stress():
+    """ProfileLogger(particle_stress=True) in start-up shear: per slab sum_i tau_i/d_i / V_slab; the
+    slabs tile the box, so their mean is thermo's volume-weighted tau_xy; the profile is uniform
+    (homogeneous shear) to 1%; a model without per-particle stresses is refused."""
+    from sdpd.io.profiles import ProfileLogger
+    st = sdpd.fluid_state("square", (20, 20), spacing=1.0, rho0=1.0, kT=0.0, seed=1)
+    shear_velocities(st, 0.1)
+    sim = sdpd.Simulation(st, _oldroyd(2, 10.0, eta_p=1.0), sdpd.ViscoelasticVerlet(0.02), seed=1,
+                          lees_edwards=LeesEdwards(0.1))
+    prof = ProfileLogger(axis=1, bins=5, period=1, particle_stress=True, start_step=219)
+    sim.loggers.append(prof)
+    sim.run(219)
+    taus = [sim.thermo()["tau_xy"]]
+    sim.run(1)
+    taus.append(sim.thermo()["tau_xy"])
+    table = prof.result(start_step=219, n_blocks=2)
+    assert table["tau_xy"].mean() == pytest.approx(np.mean(taus), rel=1e-10)
+    assert np.ptp(table["tau_xy"]) < 0.01 * table["tau_xy"].mean()
+    assert np.allclose(table["N1"], table["tau_xx"] - table["tau_yy"])
+    plain = sdpd.Simulation(sdpd.fluid_state("square", (12, 12), spacing=1.0, rho0=1.0, kT=0.0, seed=1),
+                            sdpd.IsothermalSDPD(sdpd.QuinticSplineKernel(rc=3.0, dim=2), sdpd.TaitEOS(1.0, 10.0),
+                                                eta=1.0, kT=0.0), sdpd.VelocityVerlet(0.01))
+    plain.loggers.append(ProfileLogger(axis=1, bins=2, period=1, particle_stress=True, pair_stress=False))
+    with pytest.raises(ValueError, match="particle_stress"):
+        plain.run(1)

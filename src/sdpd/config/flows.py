@@ -146,10 +146,11 @@ def profile_logger(case, sim):
     if p["bins"] == 0:
         return None
     ch = getattr(sim, "channel", None)
+    polymer = sim.model.particle_stresses(sim.state, sim.density) is not None
     if ch is not None:
         return ProfileLogger(axis=1, bins=p["bins"], period=p["period"], types=[0], lo=ch.lo, hi=ch.hi,
-                             start_step=sim.step)
-    return ProfileLogger(axis=1, bins=p["bins"], period=p["period"], start_step=sim.step)
+                             start_step=sim.step, particle_stress=polymer)
+    return ProfileLogger(axis=1, bins=p["bins"], period=p["period"], start_step=sim.step, particle_stress=polymer)
 
 
 def profile_start(case, prof):

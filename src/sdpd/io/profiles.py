@@ -78,10 +78,16 @@ class ProfileLogger:
     pair_stress : bool
         Also bin the pair virial (needs a :class:`~sdpd.simulation.Simulation`; the first use
         compiles the engine's slab-virial pass).  Default True.
+    particle_stress : bool
+        Also bin the model's per-particle stresses tau_i (:meth:`sdpd.models.base.PairModel.particle_stresses`:
+        the polymer stress of a viscoelastic model) as sum_i tau_i / d_i / V_slab, the columns
+        ``tau_xx``, ``tau_yy``, ``tau_xy`` (3D also ``tau_zz``) and ``N1`` = tau_xx - tau_yy.
+        They are part of the pair virial too (their force is a pair force), so ``s_ab_cons``
+        includes them; these columns give them apart.  Default False.
     """
 
     def __init__(self, axis: int = 1, bins: int = 20, period: int = 10, types=None, lo=None, hi=None,
-                 start_step: int = 0, pair_stress: bool = True):
+                 start_step: int = 0, pair_stress: bool = True, particle_stress: bool = False):
         if axis not in (0, 1, 2):
             raise ValueError(f"ProfileLogger: axis must be 0, 1 or 2, got {axis!r}")
         if isinstance(bins, bool) or not isinstance(bins, int) or bins < 1:
@@ -92,9 +98,11 @@ class ProfileLogger:
         self.types = None if types is None else tuple(int(t) for t in np.atleast_1d(types))
         self.lo, self.hi, self.start_step = lo, hi, int(start_step)
         self.pair_stress = bool(pair_stress)
-        self._ncol = _NKIN + (27 if self.pair_stress else 0)
+        self.particle_stress = bool(particle_stress)
+        self._npair = 27 if self.pair_stress else 0
+        self._ncol = _NKIN + self._npair + (6 if self.particle_stress else 0)
         self.steps: list = []
-        self._samples: list = []  # each (bins, 1 + 1 + 3 + 9 [+ 27 pair virial])
+        self._samples: list = []  # each (bins, 1 + 1 + 3 + 9 [+ 27 pair virial] [+ 6 particle stress])
         self._dim = None
         self._slab_volume = None
 
@@ -155,7 +163,15 @@ class ProfileLogger:
             for c in range(3):
                 out[:, 5 + 3 * a + c] = np.bincount(b, weights=m * v[:, a] * v[:, c], minlength=self.bins)
         if self.pair_stress:
-            out[:, _NKIN:] = self._pair_virial(sim, lo, hi)
+            out[:, _NKIN:_NKIN + 27] = self._pair_virial(sim, lo, hi)
+        if self.particle_stress:
+            tau = sim.model.particle_stresses(st, sim.density)
+            if tau is None:
+                raise ValueError(f"ProfileLogger: particle_stress needs a model with per-particle stresses; "
+                                 f"{type(sim.model).__name__} has none")
+            w = (1.0 / sim.density)[sel][ok]
+            for k in range(6):
+                out[:, _NKIN + self._npair + k] = np.bincount(b, weights=tau[sel][ok][:, k] * w, minlength=self.bins)
         self.steps.append(sim.step)
         self._samples.append(out)
 
@@ -222,7 +238,7 @@ class ProfileLogger:
         q["kT"] = kTa[..., :D].mean(-1)
         q["sxy_kin"] = stress[..., 0, 1]
         if self.pair_stress:
-            Wc = -S[..., _NKIN:].reshape(S.shape[0], self.bins, 3, 3, 3) / (bl * self._slab_volume)
+            Wc = -S[..., _NKIN:_NKIN + 27].reshape(S.shape[0], self.bins, 3, 3, 3) / (bl * self._slab_volume)
             total = stress + Wc.sum(axis=2)
             for a in range(D):
                 for c in range(D):
@@ -231,6 +247,12 @@ class ProfileLogger:
                     q[f"s{ab}_kin"] = stress[..., a, c]
                     for k, cat in enumerate(_CATEGORIES):
                         q[f"s{ab}_{cat}"] = Wc[..., k, a, c]
+        if self.particle_stress:
+            T = S[..., _NKIN + self._npair:] / (bl * self._slab_volume)
+            q["tau_xx"], q["tau_yy"], q["tau_xy"] = T[..., 0], T[..., 1], T[..., 3]
+            if D == 3:
+                q["tau_zz"] = T[..., 2]
+            q["N1"] = T[..., 0] - T[..., 1]
         out = {}
         for k, arr in q.items():
             out[k] = np.nanmean(arr, axis=0)

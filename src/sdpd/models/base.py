@@ -106,6 +106,12 @@ class PairModel(abc.ABC):
         """Extra thermo columns of the model (e.g. total energy); default none."""
         return {}
 
+    def particle_stresses(self, state, d):
+        """(N, 6) stresses [pressure] carried by a per-particle variable rather than by the pair
+        forces' virial alone (xx, yy, zz, xy, xz, yz; the polymer stress of a viscoelastic model),
+        for the slab profiles; None for a model without (default)."""
+        return None
+
     def spin_angular_momenta(self, state):
         """The particles' own angular momenta I_i omega_i [mass length^2/time] of a model with
         particle spins ((N, 3); 2D: the (N,) z components), None for a model without (default)."""

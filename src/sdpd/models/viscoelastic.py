@@ -226,6 +226,10 @@ class OldroydBSDPD(IsothermalSDPD):
             tau[:, 2] = tau[:, 4] = tau[:, 5] = 0.0
         return tau
 
+    def particle_stresses(self, state, d):
+        """tau_i (N, 6), for the slab profiles (:meth:`PairModel.particle_stresses`)."""
+        return self.polymer_stress(state, d)
+
     def particle_fields(self, state, d, out=None):
         """aux: 1/d_i, P_i/d_i^2, tau_i/d_i^2 (xx, yy, zz, xy, xz, yz) at the extrapolated c + dc."""
         n = d.shape[0]
