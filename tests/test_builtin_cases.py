@@ -389,8 +389,9 @@ def check_viscoelastic_poiseuille(name, tmp_path):
     in every trajectory frame the mean velocity of the fluid within Delta of the centre line
     follows the Waters-King series (sdpd.analysis.reference_flows.oldroyd_b_poiseuille_transient,
     at the particles' mean y) within 5% of its peak (measured 1.7%), through the overshoot to
-    1.94 times the steady value and the undershoot; no pairing; the fluid stays between the walls,
-    whose particles keep c = I."""
+    1.94 times the steady value and the undershoot, and so does the velocity of every fluid layer
+    (the whole profile's approach to the steady parabola); no pairing; the fluid stays between the
+    walls, whose particles keep c = I."""
     import gsd.hoomd
     from sdpd.analysis.reference_flows import oldroyd_b_poiseuille_transient
     out, summary = _run(name, tmp_path)
@@ -398,7 +399,8 @@ def check_viscoelastic_poiseuille(name, tmp_path):
     ve, m, s = case["viscoelastic"], case["model"], case["system"]
     wall = math.ceil(case["kernel"]["rc_over_spacing"] - 1e-9) * s["spacing"]
     H = s["n"][1] * s["spacing"]
-    t, u, y = [], [], []
+    t, u, y, layers = [], [], [], []
+    edges = np.linspace(0.0, H, s["n"][1] + 1)
     with gsd.hoomd.open(str(out / "trajectory.gsd")) as traj:
         for frame in traj:
             fluid = frame.particles.typeid == 0
@@ -407,6 +409,9 @@ def check_viscoelastic_poiseuille(name, tmp_path):
             t.append(frame.log["sdpd/time"][0])
             u.append(frame.particles.velocity[fluid, 0][mid].mean())
             y.append(yp[mid].mean())
+            k = np.digitize(yp, edges) - 1
+            layers.append([(yp[k == j].mean(), frame.particles.velocity[fluid, 0][k == j].mean())
+                           for j in range(len(edges) - 1)])
             assert yp.min() > 0 and yp.max() < H
             walls = frame.log["particles/conformation"][~fluid]
             assert np.array_equal(walls, np.tile([1.0, 1.0, 1.0, 0.0, 0.0, 0.0], (walls.shape[0], 1)))
@@ -414,6 +419,12 @@ def check_viscoelastic_poiseuille(name, tmp_path):
                                          ve["eta_p"], ve["relaxation_time"], H)[:, 0]
     assert len(t) > 20 and ref.max() > 1.8 * ref[-1]
     assert np.abs(np.array(u) - ref).max() < 0.05 * ref.max(), np.abs(np.array(u) - ref).max() / ref.max()
+    # the whole profile, layer by layer, in every frame: its approach to the steady parabola
+    for ti, row in zip(t, layers):
+        yl, ul = np.array(row).T
+        series = oldroyd_b_poiseuille_transient(yl, [ti], case["flow"]["body_force"], s["rho0"], m["eta"],
+                                                ve["eta_p"], ve["relaxation_time"], H, n_terms=100)[0]
+        assert np.abs(ul - series).max() < 0.05 * ref.max(), (ti, np.abs(ul - series).max() / ref.max())
     assert summary["pairing"]["paired_fraction"] < 0.01
 
 
