@@ -24,16 +24,14 @@ arguments, every round) and prints a table.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
-import time
 
 import numpy as np
 
 from statistics import median
 
-from _rounds import alternating_rounds, per_round_ratios, save_json
+from _rounds import CallTimer, alternating_rounds, per_round_ratios, round_arguments, save_json, steps_and_rounds
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RC, KT, DT = 3.0, 0.01, 0.005
@@ -41,22 +39,6 @@ SETUPS = {  # dim: (lattice, n quick, n full, body radius, grid of centres per a
     "3D": ("sc", 24, 30, 3.0, (1, 2, 3)),
     "2D": ("square", 120, 160, 4.0, (1, 3, 6)),
 }
-
-
-class HookTimer:
-    """Wraps a drift hook's three calls and adds up the wall time they take [s]."""
-
-    def __init__(self, hook):
-        self.seconds = 0.0
-        for name in ("before_drift", "after_drift", "after_forces"):
-            setattr(hook, name, self._timed(getattr(hook, name)))
-
-    def _timed(self, fn):
-        def call(sim):
-            t0 = time.perf_counter()
-            fn(sim)
-            self.seconds += time.perf_counter() - t0
-        return call
 
 
 def grid_centres(L, per_axis, dim, site):
@@ -81,21 +63,14 @@ def build(sdpd, dim, n, radius, per_axis, seed=3):
     st = bodies.carve(st)
     sim = sdpd.Simulation(st, sdpd.WallSDPD(kernel, eos, 1.0, KT, bodies), integ, seed=seed, skin=0.15)
     bodies.attach(sim)
-    return sim, HookTimer(bodies)
+    return sim, CallTimer(bodies, "before_drift", "after_drift", "after_forces")
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="smaller boxes, 10 steps x 5 rounds")
+    ap = round_arguments(__doc__, "smaller boxes, 10 steps x 5 rounds")
     ap.add_argument("--dims", nargs="+", choices=sorted(SETUPS), default=["3D", "2D"])
-    ap.add_argument("--steps", type=int, default=None)
-    ap.add_argument("--rounds", type=int, default=None)
-    ap.add_argument("--warmup", type=int, default=5)
-    ap.add_argument("--threads", type=int, default=None)
-    ap.add_argument("--out", default=None)
     a = ap.parse_args()
-    steps, rounds = (10, 5) if a.quick else (20, 7)
-    steps, rounds = a.steps or steps, a.rounds or rounds
+    steps, rounds = steps_and_rounds(a)
     import numba
     sys.path.insert(0, HERE)
     from bench_engine import machine_info

@@ -23,33 +23,17 @@ arguments, every round) and prints a table.
 """
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import sys
-import time
 
 from statistics import median
 
-from _rounds import alternating_rounds, per_round_ratios, save_json
+from _rounds import CallTimer, alternating_rounds, per_round_ratios, round_arguments, save_json, steps_and_rounds
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FRACTIONS = (0.01, 0.05, 0.2)
 BEADS = 32
-
-
-class ForceTimer:
-    """Wraps a force's ``add_to`` and adds up the wall time it takes [s]."""
-
-    def __init__(self, force):
-        self.seconds = 0.0
-        inner = force.add_to
-
-        def add_to(sim, f, want_virial):
-            t0 = time.perf_counter()
-            inner(sim, f, want_virial)
-            self.seconds += time.perf_counter() - t0
-        force.add_to = add_to
 
 
 def build(sdpd, n, fraction, angles=False, seed=3):
@@ -66,21 +50,13 @@ def build(sdpd, n, fraction, angles=False, seed=3):
     model = sdpd.IsothermalSDPD(sdpd.WendlandC4Kernel(rc=2.5, dim=3), sdpd.TaitEOS(rho0=1.0, c0=10.0),
                                 eta=1.0, kT=0.1)
     sim = sdpd.Simulation(st, model, sdpd.VelocityVerlet(0.01), seed=seed, forces=forces)
-    timers = [ForceTimer(f) for f in sim.forces]
+    timers = [CallTimer(f, "add_to") for f in sim.forces]
     return sim, timers
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="n = 20, 10 steps x 5 rounds")
-    ap.add_argument("--steps", type=int, default=None)
-    ap.add_argument("--rounds", type=int, default=None)
-    ap.add_argument("--warmup", type=int, default=5)
-    ap.add_argument("--threads", type=int, default=None)
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args()
-    steps, rounds = (10, 5) if a.quick else (20, 7)
-    steps, rounds = a.steps or steps, a.rounds or rounds
+    a = round_arguments(__doc__, "n = 20, 10 steps x 5 rounds").parse_args()
+    steps, rounds = steps_and_rounds(a)
     n = 20 if a.quick else 30
     import numba
     sys.path.insert(0, HERE)

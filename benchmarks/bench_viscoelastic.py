@@ -22,30 +22,14 @@ benchmarks/results/viscoelastic-<date>.json and prints a table.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
-import time
 
 from statistics import median
 
-from _rounds import alternating_rounds, per_round_ratios, save_json
+from _rounds import CallTimer, alternating_rounds, per_round_ratios, round_arguments, save_json, steps_and_rounds
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-
-
-class UpdateTimer:
-    """Wraps ViscoelasticVerlet's conformation update and adds up its wall time [s]."""
-
-    def __init__(self, integrator):
-        self.seconds = 0.0
-        inner = integrator._update_conformations
-
-        def update(sim):
-            t0 = time.perf_counter()
-            inner(sim)
-            self.seconds += time.perf_counter() - t0
-        integrator._update_conformations = update
 
 
 def build(sdpd, n, kind, seed=3):
@@ -59,22 +43,14 @@ def build(sdpd, n, kind, seed=3):
         polymer = dict(eta_p=1.0) if kind == "oldroyd-b" else dict(n_dumbbells=10.0)
         model = sdpd.OldroydBSDPD(kernel, eos, eta_s=1.0, kT=0.1, relaxation_time=1.0, **polymer)
         integ = sdpd.ViscoelasticVerlet(0.01)
-        timer = UpdateTimer(integ)
+        timer = CallTimer(integ, "_update_conformations")
         sim = sdpd.Simulation(st, model, integ, seed=seed)
     return sim, timer
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="n = 20, 10 steps x 5 rounds")
-    ap.add_argument("--steps", type=int, default=None)
-    ap.add_argument("--rounds", type=int, default=None)
-    ap.add_argument("--warmup", type=int, default=5)
-    ap.add_argument("--threads", type=int, default=None)
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args()
-    steps, rounds = (10, 5) if a.quick else (20, 7)
-    steps, rounds = a.steps or steps, a.rounds or rounds
+    a = round_arguments(__doc__, "n = 20, 10 steps x 5 rounds").parse_args()
+    steps, rounds = steps_and_rounds(a)
     n = 20 if a.quick else 30
     import numba
     sys.path.insert(0, HERE)

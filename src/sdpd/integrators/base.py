@@ -22,8 +22,17 @@ implicitly by recomputing the forces on restart).
 from __future__ import annotations
 
 import abc
+import math
 
-__all__ = ["Integrator"]
+__all__ = ["Integrator", "checked_time_step"]
+
+
+def checked_time_step(owner: str, dt) -> float:
+    """``dt`` [time] as a float; ValueError naming ``owner`` unless it is finite and > 0."""
+    x = float(dt)
+    if not (math.isfinite(x) and x > 0):
+        raise ValueError(f"{owner}: dt must be positive and finite, got {dt!r}")
+    return x
 
 
 class Integrator(abc.ABC):

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..models.base import ThermalModel
 from ..models.viscoelastic import OldroydBSDPD
-from .base import Integrator
+from .base import Integrator, checked_time_step
 
 __all__ = ["VelocityVerlet", "ThermalSplitting"]
 
@@ -82,9 +82,7 @@ class VelocityVerlet(Integrator):
     """
 
     def __init__(self, dt: float, lam: float = 0.5):
-        dt = float(dt)
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"VelocityVerlet: dt must be positive and finite, got {dt!r}")
+        dt = checked_time_step("VelocityVerlet", dt)
         lam = float(lam)
         if not (0.0 <= lam <= 1.0):
             raise ValueError(f"VelocityVerlet: lam must lie in [0, 1], got {lam!r}")
@@ -217,9 +215,7 @@ class ThermalSplitting(Integrator):
     """
 
     def __init__(self, dt: float):
-        dt = float(dt)
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"ThermalSplitting: dt must be positive and finite, got {dt!r}")
+        dt = checked_time_step("ThermalSplitting", dt)
         self.dt = dt
 
     def check_model(self, model):

@@ -15,12 +15,11 @@ are not kicked, in v nor in omega.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from ..models.spin import SpinSDPD
-from .base import Integrator
+from .base import Integrator, checked_time_step
 from .schemes import _drift_kick, _kick
 
 __all__ = ["SpinVerlet"]
@@ -36,9 +35,7 @@ class SpinVerlet(Integrator):
     """
 
     def __init__(self, dt: float):
-        dt = float(dt)
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"SpinVerlet: dt must be positive and finite, got {dt!r}")
+        dt = checked_time_step("SpinVerlet", dt)
         self.dt = dt
 
     def check_model(self, model):

@@ -46,7 +46,7 @@ import numpy as np
 
 from ..models.viscoelastic import ConformationError, OldroydBSDPD
 from ..physics.noise import gaussian3, particle_hash, step_key, subkey
-from .base import Integrator
+from .base import Integrator, checked_time_step
 from .schemes import _drift_kick, _kick
 
 __all__ = ["ViscoelasticVerlet", "CONFORMATION_STREAM", "update_conformations", "noise_parameters"]
@@ -183,9 +183,7 @@ class ViscoelasticVerlet(Integrator):
     """
 
     def __init__(self, dt: float):
-        dt = float(dt)
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"ViscoelasticVerlet: dt must be positive and finite, got {dt!r}")
+        dt = checked_time_step("ViscoelasticVerlet", dt)
         self.dt = dt
 
     def check_model(self, model):
