@@ -77,6 +77,17 @@ def _cholesky(c, L, D):
     return True
 
 
+@nb.njit(cache=True, inline="always")
+def _product(X, Y, out, dim, y_transposed):
+    """out = X Y (or X Y^T) over the leading dim x dim blocks (out must not alias X or Y)."""
+    for a in range(dim):
+        for b in range(dim):
+            s = 0.0
+            for k in range(dim):
+                s += X[a, k] * (Y[b, k] if y_transposed else Y[k, b])
+            out[a, b] = s
+
+
 @nb.njit(cache=True, parallel=True)
 def update_conformations(c6, kappa, ids, inv_m, dt, lam, c_relax, amp, dim, seed, step, stream, bad):
     """The three sub-steps of the module docstring on every particle's c (N, 6) in place, kappa
@@ -100,26 +111,14 @@ def update_conformations(c6, kappa, ids, inv_m, dt, lam, c_relax, amp, dim, seed
         for a in range(dim):
             for b in range(dim):
                 t[a, b] = dt * kappa[i, a * dim + b]
-        for a in range(dim):      # A = I + K + K^2/2, K = dt kappa: exp(K) to second order
+        _product(t, t, A, dim, False)       # A = I + K + K^2/2, K = dt kappa: exp(K) to second order
+        for a in range(dim):
             for b in range(dim):
-                s = 0.0
-                for k in range(dim):
-                    s += t[a, k] * t[k, b]
-                A[a, b] = t[a, b] + 0.5 * s
+                A[a, b] = t[a, b] + 0.5 * A[a, b]
             A[a, a] += 1.0
         # 1. deformation: A c A^T
-        for a in range(dim):
-            for b in range(dim):
-                s = 0.0
-                for k in range(dim):
-                    s += A[a, k] * c[k, b]
-                t[a, b] = s
-        for a in range(dim):
-            for b in range(dim):
-                s = 0.0
-                for k in range(dim):
-                    s += t[a, k] * A[b, k]
-                c[a, b] = s
+        _product(A, c, t, dim, False)
+        _product(t, A, c, dim, True)
         # 2. exact relaxation towards c_eq I
         for a in range(dim):
             for b in range(dim):
@@ -144,13 +143,7 @@ def update_conformations(c6, kappa, ids, inv_m, dt, lam, c_relax, amp, dim, seed
             for a in range(dim):
                 for b in range(dim):
                     t[a, b] = L[a, b] + amp * xi[b, a]
-            for a in range(dim):
-                for b in range(a, dim):
-                    s = 0.0
-                    for k in range(dim):
-                        s += t[a, k] * t[b, k]
-                    c[a, b] = s
-                    c[b, a] = s
+            _product(t, t, c, dim, True)    # a Gram matrix: symmetric to the bit, positive semi-definite
             if not _cholesky(c, L, dim):
                 bad[i] = 1
                 continue

@@ -25,7 +25,7 @@ import numpy as np
 from ..physics import FASTMATH
 from .isothermal import isothermal_pair
 from .viscoelastic import OldroydBSDPD
-from .wall_sdpd import WALL_NOISE, check_wall_options, morris_factors
+from .wall_sdpd import check_wall_options, morris_factors, wall_parameters
 
 __all__ = ["WallOldroydBSDPD", "wall_oldroyd_pair_2d", "wall_oldroyd_pair_3d"]
 
@@ -117,11 +117,7 @@ class WallOldroydBSDPD(OldroydBSDPD):
         self.pair_function = wall_oldroyd_pair_3d if kernel.dim == 3 else wall_oldroyd_pair_2d
 
     def parameters(self, dt: float) -> np.ndarray:
-        p = np.zeros(13)
-        p[:11] = super().parameters(dt)
-        p[_BETA_MAX] = self.beta_max
-        p[_WALL_NOISE] = WALL_NOISE[self.wall_noise]
-        return p
+        return wall_parameters(super().parameters(dt), self.beta_max, self.wall_noise)
 
     def particle_fields(self, state, d, out=None):
         """aux: OldroydBSDPD's eight columns and the signed wall distance."""

@@ -33,7 +33,8 @@ import numpy as np
 from .isothermal import IsothermalSDPD, isothermal_pair
 from ..physics import FASTMATH
 
-__all__ = ["WallSDPD", "wall_pair", "curved_wall_pair", "morris_factors", "check_wall_options", "WALL_NOISE"]
+__all__ = ["WallSDPD", "wall_pair", "curved_wall_pair", "morris_factors", "check_wall_options", "wall_parameters",
+           "WALL_NOISE"]
 
 _BETA_MAX, _WALL_NOISE = 11, 12
 WALL_NOISE = {"fdt": 1.0, "none": 0.0}
@@ -93,6 +94,16 @@ def curved_wall_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return w * cx, w * cy, w * cz, w * ex, w * ey, w * ez, wn * gx, wn * gy, wn * gz
 
 
+def wall_parameters(p, beta_max, wall_noise):
+    """The 13-float parameter vector of a wall model: the isothermal model's 11 entries ``p`` and
+    the Morris cap beta_max and wall-noise switch in slots 11, 12."""
+    out = np.zeros(13)
+    out[:11] = p
+    out[_BETA_MAX] = beta_max
+    out[_WALL_NOISE] = WALL_NOISE[wall_noise]
+    return out
+
+
 def check_wall_options(owner: str, walls, beta_max, wall_noise):
     """Validated (walls, beta_max, wall_noise) of a wall model ``owner`` (its class name)."""
     if not hasattr(walls, "signed_distance"):
@@ -133,11 +144,7 @@ class WallSDPD(IsothermalSDPD):
             self.pair_function = curved_wall_pair
 
     def parameters(self, dt: float) -> np.ndarray:
-        p = np.zeros(13)
-        p[:11] = super().parameters(dt)
-        p[_BETA_MAX] = self.beta_max
-        p[_WALL_NOISE] = WALL_NOISE[self.wall_noise]
-        return p
+        return wall_parameters(super().parameters(dt), self.beta_max, self.wall_noise)
 
     def particle_fields(self, state, d, out=None):
         n = d.shape[0]
