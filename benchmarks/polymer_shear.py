@@ -19,15 +19,17 @@ profile and the Lees-Edwards boundary (flow x, gradient y) keeps it.  The first
 
 Analysis.  eta_p = sigma_p,xy / gamma-dot and Psi_1 = N1 / gamma-dot^2, errors from block
 averages (``--blocks``, each block many tau_1 long).  At equilibrium: tau_p from the integral of
-each mode's autocorrelation, Wi = gamma-dot tau_1, and three zero-shear estimates:
+each mode's autocorrelation, Wi = gamma-dot tau_1, and two zero-shear estimates:
 
 * the mode sum: eta_p0 = n kT sum_p tau_p / 2, Psi_1,0 = n kT sum_p tau_p^2 / 2 (the Rouse/Zimm
   result for linear springs, G(t) = n kT sum_p exp(-2 t / tau_p); Doi & Edwards 1986, Eq. 4.158),
   the measured tau_p for p <= 4 and tau_p = tau_4 (4/p)^x beyond, x from the measured modes;
-* the Zimm formula: the same sums with tau_p = tau_1^Z p^(-3 nu), tau_1^Z = eta R_e^3 / (sqrt(3 pi) kT)
-  (Doi & Edwards Eq. 4.163, pre-averaged hydrodynamics, nu = 1/2), no box-size correction;
-* Green-Kubo: eta_p0 = (V / kT) int <sigma_p,xy(t) sigma_xy(0)> dt (the polymer stress against the
-  total stress, the response of the chains' stress to a shear), to the first zero of the integrand.
+* the Zimm formula: the same sums with tau_p = tau_1^Z p^(-3/2), tau_1^Z = eta R_e^3 / (sqrt(3 pi) kT)
+  (Doi & Edwards Eq. 4.163, pre-averaged hydrodynamics, Gaussian chain), no box-size correction.
+
+(A Green-Kubo estimate from the equilibrium run's stress correlations is not attempted: over
+1000 time units the running integral of the polymer-total stress cross-correlation wanders by
+more than the value itself.)
 
 n is the chain number density.  Writes benchmarks/results/polymer-shear-<date>.json.  One numba
 thread per run.
@@ -118,17 +120,6 @@ def _mode_sums(tau, n_beads):
     return float(full.sum()), float((full ** 2).sum()), float(x)
 
 
-def _green_kubo(sp, s, dt, volume):
-    """(V/kT) int <sp(t) s(0)> dt (symmetrised in t) to the first zero of the correlation."""
-    sp, s = sp - sp.mean(), s - s.mean()
-    T = sp.size
-    lags = T // 4
-    c = np.array([0.5 * (np.mean(sp[k:] * s[: T - k]) + np.mean(s[k:] * sp[: T - k])) for k in range(lags)])
-    neg = np.flatnonzero(c <= 0)
-    end = int(neg[0]) if neg.size else lags
-    return float(volume / KT * dt * (0.5 * c[0] + c[1:end].sum())), end * dt
-
-
 def analyse(files, blocks):
     runs = [dict(np.load(f)) | {"file": os.path.basename(f)} for f in files]
     eq = [r for r in runs if float(r["shear_rate"]) == 0.0]
@@ -146,15 +137,14 @@ def analyse(files, blocks):
     p = np.arange(1, int(eq["n_beads"]))
     zimm_eta = n * KT * 0.5 * float((tau1_z * p ** -1.5).sum())
     zimm_psi = n * KT * 0.5 * float(((tau1_z * p ** -1.5) ** 2).sum())
-    gk, gk_t = _green_kubo(-eq["Pxy_bond"], -eq["Pxy"], dt, V)
     zero = {"tau_p": tau.tolist(), "mode_exponent": x, "Rg2": rg2, "Re": re,
             "eta_p0_modes": n * KT * 0.5 * s1, "psi1_0_modes": n * KT * 0.5 * s2,
             "eta_p0_zimm": zimm_eta, "psi1_0_zimm": zimm_psi, "tau1_zimm": tau1_z,
-            "eta_p0_green_kubo": gk, "green_kubo_window": gk_t, "chain_density": n,
+            "chain_density": n,
             "T_kin": float(eq["kT"].mean()), "time": float(modes0.shape[0] * dt)}
     print(f"equilibrium: tau_p = {np.round(tau, 2).tolist()} (x = {x:.2f}); R_g^2 = {rg2:.3f}")
-    print(f"  eta_p0: modes {zero['eta_p0_modes']:.4f}, Zimm formula {zimm_eta:.4f}, Green-Kubo {gk:.4f}"
-          f" (to t = {gk_t:.0f}); Psi_1,0: modes {zero['psi1_0_modes']:.3f}, Zimm {zimm_psi:.3f}")
+    print(f"  eta_p0: modes {zero['eta_p0_modes']:.4f}, Zimm formula {zimm_eta:.4f}; "
+          f"Psi_1,0: modes {zero['psi1_0_modes']:.3f}, Zimm {zimm_psi:.3f}")
     rows = []
     for r in sorted(runs, key=lambda r: float(r["shear_rate"])):
         gd = float(r["shear_rate"])
