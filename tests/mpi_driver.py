@@ -6,6 +6,7 @@ Checks:
                steps against the serial run (rank 0 runs it), bit for bit
   restart      a run checkpointed by R ranks at step 100, continued on R ranks to 200; the
                checkpoint restarted on 1 rank and on R ranks, both to 200: all the same state
+               (DIR [CASE]; default the thermal SDPD case)
   crossing     particles pushed through every face and edge of the domains keep id, mass,
                type and fields (4 ranks, grid 2 x 2 x 1)
   fault        rank 1 raises at step 30: every rank stops, the message names rank 1, the
@@ -21,6 +22,7 @@ import time
 import numpy as np
 
 import sdpd
+from sdpd.boundaries.lees_edwards import shear_velocities
 from sdpd.forces.base import Force
 from sdpd.parallel import ParallelSimulation, world
 
@@ -122,19 +124,46 @@ def dpde3d():
     return st, model, sdpd.ThermalSplitting(0.01), 17, None, []
 
 
+def shear2d_lees_edwards():
+    """Steady Lees-Edwards shear (2D, noisy): particles cross the sheared boundary, whose image
+    offset moves along x, uncut; the domains are cut along y."""
+    st = sdpd.fluid_state("square", (24, 24), spacing=1.0, rho0=1.0, kT=0.1, seed=18)
+    shear_velocities(st, 0.2)
+    model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=3.0, dim=2), sdpd.TaitEOS(rho0=1.0, c0=10.0), eta=1.0, kT=0.1)
+    return st, model, sdpd.VelocityVerlet(dt=0.01), 19, 0.2, [], {"lees_edwards": sdpd.LeesEdwards(0.2)}
+
+
+def oscillatory3d_lees_edwards():
+    """Oscillatory Lees-Edwards shear in 3D with the frame force of the oscillating boundary,
+    isothermal SDPD; the domains are cut along z."""
+    from sdpd.boundaries.oscillatory_shear import HomogeneousShearForce, OscillatoryLeesEdwards
+    st = sdpd.fluid_state("sc", (9, 9, 12), spacing=1.0, rho0=1.0, kT=0.05, seed=20)
+    le = OscillatoryLeesEdwards(strain_amplitude=0.5, angular_frequency=2.0)
+    model = sdpd.IsothermalSDPD(sdpd.LucyKernel(rc=2.5, dim=3), sdpd.TaitEOS(rho0=1.0, c0=10.0), eta=1.0, kT=0.05)
+    return st, model, sdpd.VelocityVerlet(dt=0.01), 21, 0.2, [HomogeneousShearForce()], {"lees_edwards": le}
+
+
 CASES = {f.__name__: f for f in (iso3d_lucy_list, iso2d_quintic_matrix_lambda, iso3d_wendland_cell_walk,
                                  thermal2d_entropy, thermal3d_energy_review_noise, dpd3d_three_types,
-                                 dpd3d_cell_walk, mdpd3d, dpde3d, central3d, spin3d, bonds3d)}
+                                 dpd3d_cell_walk, mdpd3d, dpde3d, central3d, spin3d, bonds3d,
+                                 shear2d_lees_edwards, oscillatory3d_lees_edwards)}
+
+
+def _parts(case):
+    """(state, model, integrator, seed, skin, forces, keywords) of a case (keywords: the
+    boundary of the sheared cases)."""
+    parts = CASES[case]()
+    return parts if len(parts) == 7 else (*parts, {})
 
 
 def serial(case):
-    st, model, integ, seed, skin, forces = CASES[case]()
-    return sdpd.Simulation(st, model, integ, seed=seed, skin=skin, forces=forces)
+    st, model, integ, seed, skin, forces, kw = _parts(case)
+    return sdpd.Simulation(st, model, integ, seed=seed, skin=skin, forces=forces, **kw)
 
 
 def parallel(case, comm, grid=None):
-    st, model, integ, seed, skin, forces = CASES[case]()
-    return ParallelSimulation(st, model, integ, seed=seed, skin=skin, forces=forces, comm=comm, grid=grid)
+    st, model, integ, seed, skin, forces, kw = _parts(case)
+    return ParallelSimulation(st, model, integ, seed=seed, skin=skin, forces=forces, comm=comm, grid=grid, **kw)
 
 
 def by_id(sim):
@@ -202,15 +231,16 @@ def check_trajectory(comm, steps, cases=None):
             d1 = compare(last, by_id(s))
             th_s = s.thermo()
             thermo_diff = sorted(k for k in th_s if k not in th or not (th[k] == th_s[k] or th[k] != th[k]))
+            le = s.lees_edwards
+            crossings = None if le is None else [int(ps.view.lees_edwards.crossings), int(le.crossings)]
             report(comm, case=case, grid=ps.grid, first=d0, last=d1, builds=int(s.engine.nlist.n_builds),
-                   thermo_unequal=thermo_diff,
+                   thermo_unequal=thermo_diff, sheared_crossings=crossings,
                    seconds={"setup": t1 - t0, "parallel": t2 - t1, "serial": time.perf_counter() - t3})
         comm.Barrier()
 
 
-def check_restart(comm, folder):
-    case = "thermal3d_energy_review_noise"
-    path = os.path.join(folder, "restart.h5")
+def check_restart(comm, folder, case="thermal3d_energy_review_noise"):
+    path = os.path.join(folder, f"restart-{case}.h5")
     s = on_root_first(comm, lambda: serial(case))
     ps = parallel(case, comm)
     ps.run(100)
@@ -222,11 +252,16 @@ def check_restart(comm, folder):
     pr = ParallelSimulation.from_checkpoint(path, comm=comm)
     pr.run(100)
     end_r = pr.gather()
+    pr.update_view()  # (the view's crossing count: the sum over the ranks at this step)
     if comm.Get_rank() == 0:
         sim1.run(100)
         s.run(200)
+        crossings = None
+        if s.lees_edwards is not None:
+            crossings = [int(c) for c in (s.lees_edwards.crossings, sim1.lees_edwards.crossings,
+                                          pr.view.lees_edwards.crossings)]
         report(comm, case=case, restart_1=compare(end, by_id(sim1)), restart_r=compare(end_r, end),
-               serial=compare(end, by_id(s)))
+               serial=compare(end, by_id(s)), sheared_crossings=crossings)
     comm.Barrier()
 
 
@@ -308,7 +343,7 @@ def main(argv):
     if check == "trajectory":
         check_trajectory(comm, int(argv[1]) if len(argv) > 1 else 200, argv[2].split(",") if len(argv) > 2 else None)
     elif check == "restart":
-        check_restart(comm, argv[1])
+        check_restart(comm, argv[1], *argv[2:3])
     elif check == "crossing":
         check_crossing(comm)
     elif check == "fault":

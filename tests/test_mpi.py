@@ -50,20 +50,29 @@ def test_every_model_equals_serial_bit_for_bit():
     list rebuilds and migrations), for isothermal SDPD (2D/3D, three kernels, list and cell walk,
     a body force), both thermal forms, DPD with three types, many-body DPD, DPDE, central-force
     and spin SDPD (the spins travel with the particles), chains with bonds and angles across the
-    domain faces; and thermo() (energies, pressures by category) equal to the serial one."""
+    domain faces, steady Lees-Edwards shear in 2D and oscillatory shear in 3D (particles cross the
+    sheared boundary: the count of crossings is the serial one); and thermo() (energies, pressures
+    by category) equal to the serial one."""
     _, results = run_driver(2, "trajectory", "200")
-    assert len(results) == 12, results
+    assert len(results) == 14, results
     for r in results:
+        if r["sheared_crossings"] is not None:
+            par, ser = r["sheared_crossings"]
+            assert ser >= 1 and par == ser, f"{r['case']}: crossings of the sheared boundary {par} vs serial {ser}"
         assert not r["thermo_unequal"], f"{r['case']}: thermo() differs from the serial one in {r['thermo_unequal']}"
         assert_equal_everywhere(r["first"], f"{r['case']} first step")
         assert_equal_everywhere(r["last"], f"{r['case']} after 200 steps")
         assert r["builds"] >= 2, f"{r['case']}: no rebuild in 200 steps, migration untested"
 
 
-def test_two_rank_checkpoint_restarts_on_one_and_two_ranks(tmp_path):
-    """Thermal SDPD (energy form): a checkpoint written at step 100 by two ranks, continued for
-    100 steps by the serial Simulation and by two ranks, equals the uninterrupted run."""
-    _, (r,) = run_driver(2, "restart", str(tmp_path))
+@pytest.mark.parametrize("case", ["thermal3d_energy_review_noise", "shear2d_lees_edwards"])
+def test_two_rank_checkpoint_restarts_on_one_and_two_ranks(tmp_path, case):
+    """Thermal SDPD (energy form), and Lees-Edwards shear (the checkpoint keeps the image offset
+    of the last list build): a checkpoint written at step 100 by two ranks, continued for 100
+    steps by the serial Simulation and by two ranks, equals the uninterrupted run."""
+    _, (r,) = run_driver(2, "restart", str(tmp_path), case)
+    if r["sheared_crossings"] is not None:
+        assert len(set(r["sheared_crossings"])) == 1, f"crossing counts (serial, restarted on 1, on 2): {r}"
     assert_equal_everywhere(r["restart_1"], "restarted on 1 rank")
     assert_equal_everywhere(r["restart_r"], "restarted on 2 ranks")
     assert_equal_everywhere(r["serial"], "uninterrupted 2-rank run against serial")
@@ -148,12 +157,16 @@ def test_cli_under_mpiexec_writes_the_serial_files(tmp_path):
         assert all(np.array_equal(a[k], b[k]) for k in a.files), folder
 
 
-@pytest.mark.slow  # the default case under mpiexec (above) stays in the default suite
-@pytest.mark.parametrize("case", ["polymer3d", "couette2d"])
+@pytest.mark.parametrize("case", [
+    "shear2d",
+    pytest.param("polymer3d", marks=pytest.mark.slow),  # (the default case above has a sibling run)
+    pytest.param("couette2d", marks=pytest.mark.slow),
+    pytest.param("polymer_shear2d", marks=pytest.mark.slow)])
 def test_builtin_cases_under_mpiexec_equal_serial(tmp_path, case):
-    """Built-in cases that run decomposed (a bonded chain with its chain log; a channel between
-    planar walls, one of them moving, with the velocity profile and the wall loads): 20 steps on
-    2 ranks write the data files of the serial run byte for byte."""
+    """Built-in cases that run decomposed (Lees-Edwards shear with its velocity profile; a bonded
+    chain with its chain log; a channel between planar walls, one of them moving, with the
+    velocity profile and the wall loads; FENE chains under shear, bonds across the sheared
+    boundary): 20 steps on 2 ranks write the data files of the serial run byte for byte."""
     serial, par = tmp_path / "serial", tmp_path / "mpi"
     args = ["run", case, "--steps", "20", "--set", "output.thermo_period=10", "--no-progress"]
     _cli(args + ["--out", str(serial)])
@@ -166,10 +179,10 @@ def test_builtin_cases_under_mpiexec_equal_serial(tmp_path, case):
         assert (serial / name).read_bytes() == (par / name).read_bytes(), f"{case}: {name} differs"
 
 
-@pytest.mark.parametrize("case", ["shear2d"])
-def test_cli_refuses_lees_edwards_under_mpiexec(tmp_path, case):
-    """A case with Lees-Edwards shear stops before its first step on 2 ranks with a message
-    saying it does not run under MPI yet (and leaves no run behind)."""
+@pytest.mark.parametrize("case", ["sedimentation3d"])
+def test_cli_refuses_rigid_bodies_under_mpiexec(tmp_path, case):
+    """A case with rigid bodies stops before its first step on 2 ranks with a message saying it
+    does not run under MPI yet (and leaves no run behind)."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     out = tmp_path / "o"
     cmd = [*_mpiexec(), "-n", "2"] + _sdpd_cmd() + ["run", case, "--steps", "5", "--out", str(out)]

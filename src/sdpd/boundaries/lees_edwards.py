@@ -63,6 +63,9 @@ class LeesEdwards(DriftHook):
         self.active = (g != 0.0) if active is None else bool(active)
         self.time = 0.0
         self.crossings = 0  # particles wrapped across the sheared boundary so far
+        # under a domain decomposition: a function giving the rows of the domain's own particles,
+        # the only ones counted in ``crossings`` (None: every row)
+        self.counted_rows = None
         self._img_y = None
 
     def set_time(self, t: float):
@@ -104,7 +107,10 @@ class LeesEdwards(DriftHook):
         moved = np.nonzero(k)[0]
         if moved.size == 0:
             return
-        self.crossings += int(np.abs(k[moved]).sum())
+        if self.counted_rows is None:
+            self.crossings += int(np.abs(k[moved]).sum())
+        else:
+            self.crossings += int(np.abs(k[np.intersect1d(moved, self.counted_rows())]).sum())
         box = st.box
         kk = k[moved].astype(np.float64)
         x = st.x[moved, 0] - kk * self.offset(box)
@@ -320,10 +326,34 @@ class LeesEdwardsNeighborList(NeighborList):
         if image is not None and self._img_y_build is not None:
             if not np.array_equal(image[:, 1], self._img_y_build):
                 return True  # a particle crossed the sheared boundary: its x jumped by delta
-        ds = abs(self.le.offset(box) - self._shift_build)
-        ds = min(ds, box.L[0] - ds)
         disp = math.sqrt(_max_disp2(x, self.x_build.astype(np.float64), box.L))
-        return 2.0 * disp + ds > self._threshold
+        return 2.0 * disp + self._offset_change(box) > self._threshold
+
+    def _offset_change(self, box) -> float:
+        """|delta - delta_build|, periodically in x [length]."""
+        ds = abs(self.le.offset(box) - self._shift_build)
+        return min(ds, box.L[0] - ds)
+
+    def rebuild_measure(self, box, x, image, rows) -> tuple:
+        """One domain's part of the rebuild decision (:mod:`sdpd.parallel`): the two largest
+        squared displacement of its own ``rows`` (by the same arithmetic as
+        :meth:`needs_rebuild`), 0.0, and 1.0 if one of them crossed the sheared boundary since the
+        build (else 0.0); inf without a build to compare with."""
+        if self.x_build is None or self.x_build.shape != x.shape:
+            return math.inf, 0.0, 1.0
+        m1 = _max_disp2(x[rows], self.x_build[rows].astype(np.float64), box.L) if rows.shape[0] else 0.0
+        crossed = 0.0
+        if image is not None and self._img_y_build is not None and self._img_y_build.shape[0] == image.shape[0]:
+            crossed = float(not np.array_equal(image[rows, 1], self._img_y_build[rows]))
+        return float(m1), 0.0, crossed
+
+    def rebuild_due_over(self, measures, box) -> bool:
+        """:meth:`needs_rebuild` over the whole system from every domain's
+        :meth:`rebuild_measure`."""
+        if any(m[2] for m in measures):
+            return True
+        m1 = max((float(m[0]) for m in measures), default=0.0)
+        return 2.0 * math.sqrt(m1) + self._offset_change(box) > self._threshold
 
 
 # ----------------------------------------------------------------------------- helpers

@@ -533,6 +533,19 @@ class NeighborList:
         """The rebuild rule on the two largest squared displacements (see :meth:`needs_rebuild`)."""
         return math.sqrt(m1) + math.sqrt(m2) > self._threshold
 
+    def rebuild_measure(self, box, x, image, rows) -> tuple:
+        """What one domain contributes to a rebuild decision taken over several domains
+        (:mod:`sdpd.parallel`): the two largest squared displacements of its own ``rows`` since
+        the build.  ``image`` is not used here (the sheared list's crossings are)."""
+        return self.two_largest_displacements(box, x, rows)
+
+    def rebuild_due_over(self, measures, box) -> bool:
+        """:meth:`needs_rebuild` over the whole system from every domain's
+        :meth:`rebuild_measure`: the two largest displacements of all of them."""
+        top = sorted((float(m) for pair in measures for m in pair[:2]), reverse=True)[:2]
+        top += [0.0] * (2 - len(top))
+        return self.rebuild_due(*top)
+
     def needs_rebuild(self, box, x) -> bool:
         """True when a pair may have come within rc that is not listed.
 

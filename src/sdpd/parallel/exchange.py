@@ -9,7 +9,9 @@ rank computes is the serial one; the forces on ghosts are not sent back (each ra
 pairs of its own particles, a pair that straddles two domains on both).
 
 A list build is global: every rank rebuilds when the two largest displacements of all particles
-since the last build sum to more than the skin (the serial rule on the same numbers).  Then the
+since the last build sum to more than the skin (the serial rule on the same numbers; under a
+Lees-Edwards boundary the sheared list's rule: a crossing of the sheared boundary anywhere, or
+twice the largest displacement plus the change of the image offset).  Then the
 particles that left a domain migrate to their new owners with every per-particle array, the
 ghosts are chosen afresh, and the engine sorts the rows by (cell, global id) on the grid of the
 whole box: each rank's rows are in the serial order, and its own particles' pair sums are added
@@ -144,11 +146,10 @@ class GhostExchange(DriftHook):
         st, nl = sim.state, sim.engine.nlist
         t0 = time.perf_counter()
         rows = self._rows(st)
-        m = nl.two_largest_displacements(st.box, st.x, rows)
-        top = sorted((v for pair in self.comm.allgather(m) for v in pair), reverse=True)[:2]
+        due = nl.rebuild_due_over(self.comm.allgather(nl.rebuild_measure(st.box, st.x, st.image, rows)), st.box)
         t1 = time.perf_counter()
         self.seconds["rule"] += t1 - t0
-        if nl.rebuild_due(*top):
+        if due:
             self.rebuild(sim)
             self.seconds["rebuild"] += time.perf_counter() - t1
         else:
@@ -210,13 +211,18 @@ class GhostExchange(DriftHook):
         (array, columns) pairs."""
         st = sim.state
         cols = [st.x, st.v]
+        if sim.engine.lees_edwards is not None:
+            # the periodic images too: their y column is the sheared list's rebuild reference
+            # (exact in float64), and a ghost's own drift may wrap it otherwise than its owner's
+            cols.append(st.image)
         cols += [a for _, a in sorted(st.extra.items()) if a.dtype.kind == "f"]
         if sim.predicted_velocities is not None:
             cols.append(sim.predicted_velocities)
         return [(a, 1 if a.ndim == 1 else int(np.prod(a.shape[1:]))) for a in cols]
 
     def forward(self, sim):
-        """The ghosts' positions, velocities, float fields (and v~) from their owners."""
+        """The ghosts' positions, velocities, float fields (and v~; under shear the periodic
+        images) from their owners."""
         self._rows(sim.state)
         cols = self._float_columns(sim)
         width = sum(c for _, c in cols)

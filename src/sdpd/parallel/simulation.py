@@ -14,6 +14,8 @@ import time
 
 import numpy as np
 
+from ..boundaries.lees_edwards import LeesEdwardsNeighborList
+from ..boundaries.oscillatory_shear import HomogeneousShearForce
 from ..boundaries.walls import Channel
 from ..errors import SimulationError
 from ..forces.body import BodyForce, ReversePoiseuilleForce
@@ -90,6 +92,9 @@ class ParallelSimulation:
     walls : sdpd.boundaries.walls.Channel, optional
         Planar walls of frozen particles (the model a wall model, e.g. :class:`sdpd.WallSDPD`):
         each rank freezes the wall types and reflects its fluid particles at the wall surfaces.
+    lees_edwards : sdpd.boundaries.lees_edwards.LeesEdwards, optional
+        A sheared y boundary (also the oscillatory one).  The domains are then not cut along x,
+        the direction of the image offset (the grid is 1 x p_y x p_z).
 
     Notes
     -----
@@ -101,7 +106,8 @@ class ParallelSimulation:
     """
 
     def __init__(self, state: State, model, integrator, seed: int = 0, skin=None, dt_policy="refuse",
-                 step: int = 0, forces=(), comm=None, grid=None, threads=None, walls=None, _restored=None):
+                 step: int = 0, forces=(), comm=None, grid=None, threads=None, walls=None, lees_edwards=None,
+                 _restored=None):
         comm = world() if comm is None else comm
         self.comm, self.rank, self.size = comm, comm.Get_rank(), comm.Get_size()
         _refuse_unsupported(model, forces)
@@ -111,7 +117,12 @@ class ParallelSimulation:
         skin = serial_skin(model, integrator.dt, state, skin)
         self.skin = skin
         halo = model.rc + skin
-        self.grid = tuple(int(k) for k in (grid or choose_grid(box.L, state.dim, self.size)))
+        sheared = lees_edwards is not None and lees_edwards.active
+        if sheared and grid is not None and int(grid[0]) != 1:
+            raise NotDecomposedError(f"ParallelSimulation: grid {tuple(grid)} cuts x, the direction of the Lees-Edwards "
+                                     f"image offset; under shear the domains are cut along y and z only")
+        self.grid = tuple(int(k) for k in (grid or choose_grid(box.L, state.dim, self.size,
+                                                               fixed={0: 1} if sheared else None)))
         self.domains = DomainGrid(box.L, self.grid)
         if self.domains.n_ranks != self.size:
             raise ValueError(f"ParallelSimulation: grid {self.grid} has {self.domains.n_ranks} ranks, "
@@ -129,7 +140,8 @@ class ParallelSimulation:
                     self.view = _restored
                 else:
                     self.view = Simulation(state.copy(), model, integrator, seed=seed, skin=skin,
-                                           dt_policy=dt_policy, step=step, forces=list(forces))
+                                           dt_policy=dt_policy, step=step, forces=list(forces),
+                                           lees_edwards=copy.copy(lees_edwards))
                     if walls is not None:
                         walls.attach(self.view)
             except Exception as exc:  # noqa: BLE001 - re-raised on every rank
@@ -154,8 +166,18 @@ class ParallelSimulation:
         if state.topology.groups():  # bonds and angles: those whose particles are all local rows
             self.exchange.topology = state.topology.copy()
             local.topology = self.exchange.local_topology(local.id)
+        # the local copy of the sheared boundary counts the crossings of the domain's own particles
+        # (the view adds those of every rank to the count it started from)
+        self._crossings0 = 0 if lees_edwards is None else int(lees_edwards.crossings)
+        local_le = None
+        if lees_edwards is not None:
+            local_le = copy.copy(lees_edwards)
+            local_le.crossings = 0
+            local_le.counted_rows = lambda: self.exchange._rows(self.local.state)
+        # the local forces are copies: a force keeps the energy and virial of its last evaluation,
+        # and on rank 0 the view's (of the whole system) must not be those of the domain
         self.local = Simulation(local, model, integrator, seed=seed, skin=skin, dt_policy="ignore", step=step,
-                                forces=forces,
+                                forces=[copy.copy(f) for f in forces], lees_edwards=local_le,
                                 prepare_engine=lambda eng: self.exchange.attach(eng, self.n_global, local))
         if walls is not None:  # the reflection before the exchange, as in the serial step
             copy.copy(walls).attach(self.local)
@@ -181,13 +203,13 @@ class ParallelSimulation:
         inputs, or loaded from the same checkpoint) decomposed over ``comm``, from its current
         step and force evaluation: the same trajectory as ``sim.run``.  On rank 0, ``sim`` becomes
         the view (do not run it any more); its writers, loggers and guards are not carried over.
-        Planar walls (:class:`sdpd.boundaries.walls.Channel`) run decomposed; curved walls,
-        Lees-Edwards and rigid bodies are refused (they do not yet)."""
-        others = [h for h in sim.drift_hooks if type(h) is not Channel]
+        Planar walls (:class:`sdpd.boundaries.walls.Channel`) and Lees-Edwards boundaries run
+        decomposed; curved walls and rigid bodies are refused (they do not yet)."""
+        others = [h for h in sim.drift_hooks if type(h) is not Channel and h is not sim.lees_edwards]
         if others:
             names = ", ".join(sorted({type(h).__name__ for h in others}))
-            raise NotDecomposedError(f"ParallelSimulation: the boundaries {names} (curved walls, Lees-Edwards or "
-                                     f"rigid bodies) do not run under MPI yet; run on one rank")
+            raise NotDecomposedError(f"ParallelSimulation: the boundaries {names} (curved walls or rigid bodies) "
+                                     f"do not run under MPI yet; run on one rank")
         walls = [h for h in sim.drift_hooks if type(h) is Channel]
         wall_types = set(walls[0].wall_types) if walls else set()
         if set(sim.frozen_types) != wall_types:
@@ -195,7 +217,8 @@ class ParallelSimulation:
                                      "run under MPI yet; run on one rank")
         return cls(sim.state, sim.model, sim.integrator, seed=sim.seed, skin=sim.engine.skin,
                    dt_policy=sim.dt_policy, step=sim.step, forces=sim.forces, comm=comm, grid=grid,
-                   threads=threads, walls=walls[0] if walls else None, _restored=sim)
+                   threads=threads, walls=walls[0] if walls else None, lees_edwards=sim.lees_edwards,
+                   _restored=sim)
 
     def _restore_local(self, src, rows):
         """The local simulation continues ``src`` (a loaded checkpoint): the forces and arrays of
@@ -203,6 +226,8 @@ class ParallelSimulation:
         sim = self.local
         sim.set_frozen_types(src.frozen_types)
         sim.step, sim.time = src.step, src.time
+        if sim.lees_edwards is not None:
+            sim.lees_edwards.set_time(src.time)
         nl = sim.engine.nlist
         st = sim.state
         # the constructor's evaluation sorted the rows: align the saved arrays with them
@@ -226,7 +251,7 @@ class ParallelSimulation:
         arr = {k[11:]: np.ascontiguousarray(a) for k, a in take.items() if k.startswith("integrator/")}
         sim.integrator_arrays = arr or None
         if xb is not None:
-            nl.build(st.box, np.ascontiguousarray(take["x_build"]))
+            _build_as_saved(nl, st.box, take, src.engine.nlist)
             nl.n_builds = src.engine.nlist.n_builds
             if sim.model.uses_density:
                 d = sim.engine.density(st)
@@ -350,6 +375,10 @@ class ParallelSimulation:
         list rebuilt from the positions of the last build (collective; returns the view on
         rank 0, None elsewhere).  ``want_virial``: also evaluate this step's pair virial at the
         step's force velocities, as the serial run's pass collects it."""
+        le = self.local.lees_edwards
+        crossings = 0 if le is None else le.crossings
+        if le is not None and self.size > 1:
+            crossings = self.comm.allreduce(crossings)
         g = self.gather()
         if self.rank != 0:
             return None
@@ -366,8 +395,11 @@ class ParallelSimulation:
         arr = {k[11:]: a for k, a in g.items() if k.startswith("integrator/")}
         view.integrator_arrays = arr or None
         view.step, view.time = sim.step, sim.time
+        if view.lees_edwards is not None:
+            view.lees_edwards.set_time(sim.time)
+            view.lees_edwards.crossings = self._crossings0 + crossings
         if xb is not None:
-            nl.build(view.state.box, np.ascontiguousarray(g["x_build"]))
+            _build_as_saved(nl, view.state.box, g, sim.engine.nlist)
             nl.n_builds = sim.engine.nlist.n_builds
         else:
             view.engine.update_neighbors(view.state)
@@ -428,12 +460,28 @@ def _restart_arrays(src):
             out[name] = a
     if src.predicted_velocities is not None:
         out["vt"] = src.predicted_velocities
-    xb = src.engine.nlist.x_build64
+    nl = src.engine.nlist
+    xb = nl.x_build64
     if xb is not None and xb.shape[0] == src.state.N:
         out["x_build"] = xb
+        img_y = nl._img_y_build if isinstance(nl, LeesEdwardsNeighborList) else None
+        if img_y is not None and img_y.shape[0] == src.state.N:
+            out["le_img_y_build"] = img_y
     for k, a in (src.integrator_arrays or {}).items():
         out[f"integrator/{k}"] = a
     return out
+
+
+def _build_as_saved(nl, box, arrays, built):
+    """Build ``nl`` from the positions of the last build in ``arrays`` (``x_build``; under shear
+    also that build's image offset, from the list ``built``, and y images)."""
+    x = np.ascontiguousarray(arrays["x_build"])
+    if isinstance(nl, LeesEdwardsNeighborList):
+        nl.build(box, x, shift=built._shift_build)
+        img_y = arrays.get("le_img_y_build")
+        nl._img_y_build = None if img_y is None else np.ascontiguousarray(img_y)
+    else:
+        nl.build(box, x)
 
 
 def _refuse_unsupported(model, forces):
@@ -442,7 +490,7 @@ def _refuse_unsupported(model, forces):
         raise NotDecomposedError("ParallelSimulation: the viscoelastic model (OldroydBSDPD) does not run under MPI "
                               "yet; run it on one rank")
     for f in forces:
-        if not isinstance(f, (BodyForce, ReversePoiseuilleForce, BondForce, AngleForce)):
+        if not isinstance(f, (BodyForce, ReversePoiseuilleForce, BondForce, AngleForce, HomogeneousShearForce)):
             raise NotDecomposedError(f"ParallelSimulation: the force {type(f).__name__} does not run under MPI yet "
                                   f"(body, bond and angle forces do); run it on one rank")
 
