@@ -44,6 +44,33 @@ def _output_step(sdpd, sim, run, step_s, writes):
     return dt - step_s
 
 
+def _per_rank_write(comm, ps):
+    """Seconds for every rank to write its own particles as one GSD frame of its own file (the
+    arrays of a trajectory frame: position, velocity, image, type, mass, id, density), all ranks
+    at once: the parallel-writing alternative to the gathered frame (the slowest rank counts)."""
+    import tempfile
+
+    import gsd.fl
+    import numpy as np
+    st, rows = ps.local.state, ps.exchange._rows(ps.local.state)
+    d = ps.local.density
+    chunks = {"particles/N": np.array([rows.shape[0]], np.uint32),
+              "particles/position": st.x[rows].astype(np.float32), "particles/velocity": st.v[rows].astype(np.float32),
+              "particles/image": st.image[rows].astype(np.int32), "particles/typeid": st.type[rows].astype(np.uint32),
+              "particles/mass": st.mass[rows].astype(np.float32), "log/particles/id": st.id[rows].astype(np.int64),
+              "log/particles/density": (st.mass * d)[rows]}
+    folder = tempfile.mkdtemp(prefix="sdpd-bench-mpi-rank-")
+    comm.Barrier()
+    t0 = time.perf_counter()
+    with gsd.fl.open(name=os.path.join(folder, f"rank{comm.Get_rank()}.gsd"), mode="w", application="bench",
+                     schema="hoomd", schema_version=[1, 4]) as f:
+        for name, a in chunks.items():
+            f.write_chunk(name=name, data=np.ascontiguousarray(a))
+        f.end_frame()
+    comm.Barrier()
+    return time.perf_counter() - t0
+
+
 def serial(p):
     import numba
     import sdpd
@@ -92,7 +119,10 @@ def parallel(p):
         comm.Barrier()
         times.append(time.perf_counter() - t0)
     total = sum(times)
+    before = dict(ps.timings)
     out_s = _output_step(sdpd, ps, ps.run, statistics.median(times) / int(p["steps"]), rank == 0)
+    parts = {k[7:]: ps.timings[k] - before[k] for k in ps.timings if k.startswith("output_")}
+    per_rank_write = _per_rank_write(comm, ps)
     exch = {k: (v - sec0[k]) / total for k, v in ex.seconds.items()}
     st = ps.local.state
     n_own = ex.owned_ids.shape[0]
@@ -101,7 +131,8 @@ def parallel(p):
     if rank == 0:
         N = ps.n_global
         print(json.dumps(dict(mode="parallel", output_step_extra_s=out_s, ranks=comm.Get_size(), threads=numba.get_num_threads(), N=N,
-                              grid=list(ps.grid), setup_s=setup,
+                              grid=list(ps.grid), setup_s=setup, output_parts_s=parts,
+                              per_rank_write_s=per_rank_write,
                               us_per_particle_step=statistics.median(t / (int(p["steps"]) * N) * 1e6
                                                                      for t in times),
                               repeats_s=times, builds=int(ps.local.engine.nlist.n_builds - b0),

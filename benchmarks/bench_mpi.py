@@ -11,7 +11,11 @@ pair style has no OpenMP variant), each in a fresh process, µs per particle-ste
 the timed blocks.  The parallel row also gives the ghost fraction (ghost rows / N) and the share
 of each rank's time spent in the exchange; "output step +s" is what one step writing a thermo row
 and a GSD frame costs beyond a plain step (serial: the virial in the pass and the writes; parallel:
-the gather to rank 0, its serial virial pass on the view, the writes).  Results go to benchmarks/results/mpi-<date>-<time>.json.
+the gather to rank 0, its serial virial pass on the view, the writes), and below the table by
+part: the gather, rank 0's filling of the view (sort and list build), its virial pass, its writes
+(thermo row and GSD frame), beside the time for every rank to write its own particles' frame to
+its own GSD file at once (the parallel-writing alternative).  Results go to
+benchmarks/results/mpi-<date>-<time>.json.
 """
 from __future__ import annotations
 
@@ -88,6 +92,11 @@ def main(argv=None):
               f"{r['us_per_particle_step'] / threaded:11.3f} {'' if g is None else f'{g:9.3f}':>9s} "
               f"{'' if ex is None else f'{ex:9.3f}':>9s} "
               f"{'' if o is None else f'{o:15.3f}':>15s}")
+    par = rows[1]
+    if "output_parts_s" in par:
+        parts = par["output_parts_s"]
+        print(f"\noutput step on {par['ranks']} ranks, by part (s): " + ", ".join(f"{k} {v:.3f}" for k, v in parts.items())
+              + f"; every rank writing its own particles to its own GSD file instead: {par['per_rank_write_s']:.3f}")
     out = args.out or os.path.join(HERE, "results", f"mpi-{_dt.datetime.now():%Y%m%d-%H%M%S}.json")
     with open(out, "w") as fh:
         json.dump(dict(machine=machine_info(), n=args.n, rows=rows), fh, indent=1)

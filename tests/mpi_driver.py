@@ -11,6 +11,8 @@ Checks:
                type and fields (4 ranks, grid 2 x 2 x 1)
   fault        rank 1 raises at step 30: every rank stops, the message names rank 1, the
                checkpoint of step 20 stays loadable
+  guard        a particle kicked too fast: every rank raises the serial GuardError at the
+               serial step; rank 0 writes the whole system's last frame (DIR)
 """
 from __future__ import annotations
 
@@ -143,10 +145,25 @@ def oscillatory3d_lees_edwards():
     return st, model, sdpd.VelocityVerlet(dt=0.01), 21, 0.2, [HomogeneousShearForce()], {"lees_edwards": le}
 
 
+def moving_disc2d_curved_walls():
+    """A disc obstacle translating through a noisy 2D fluid (curved wall with a moving centre:
+    the geometry the model reads changes with time; fluid particles are reflected at it)."""
+    from sdpd.boundaries.curved import CurvedWalls, CylinderWall
+    lattice = sdpd.fluid_state("square", (28, 20), spacing=1.0, rho0=1.0, kT=0.1, seed=22)
+    # reflect_depth 0: a particle is put back as soon as it is below the surface (reflections
+    # happen within the run, and are counted on the rank of the particle)
+    walls = CurvedWalls(lattice.box, [CylinderWall((9.0, 10.0), 3.0, fluid="outside", velocity=(0.5, 0.2))],
+                        reflect_depth=0.0)
+    st = walls.carve(lattice, 3.0)
+    model = sdpd.WallSDPD(sdpd.LucyKernel(rc=3.0, dim=2), sdpd.TaitEOS(rho0=1.0, c0=10.0), eta=1.0, kT=0.1,
+                          walls=walls)
+    return st, model, sdpd.VelocityVerlet(dt=0.01), 23, 0.2, [], {"walls": walls}
+
+
 CASES = {f.__name__: f for f in (iso3d_lucy_list, iso2d_quintic_matrix_lambda, iso3d_wendland_cell_walk,
                                  thermal2d_entropy, thermal3d_energy_review_noise, dpd3d_three_types,
                                  dpd3d_cell_walk, mdpd3d, dpde3d, central3d, spin3d, bonds3d,
-                                 shear2d_lees_edwards, oscillatory3d_lees_edwards)}
+                                 shear2d_lees_edwards, oscillatory3d_lees_edwards, moving_disc2d_curved_walls)}
 
 
 def _parts(case):
@@ -158,7 +175,11 @@ def _parts(case):
 
 def serial(case):
     st, model, integ, seed, skin, forces, kw = _parts(case)
-    return sdpd.Simulation(st, model, integ, seed=seed, skin=skin, forces=forces, **kw)
+    walls = kw.pop("walls", None)
+    sim = sdpd.Simulation(st, model, integ, seed=seed, skin=skin, forces=forces, **kw)
+    if walls is not None:
+        walls.attach(sim)
+    return sim
 
 
 def parallel(case, comm, grid=None):
@@ -231,10 +252,11 @@ def check_trajectory(comm, steps, cases=None):
             d1 = compare(last, by_id(s))
             th_s = s.thermo()
             thermo_diff = sorted(k for k in th_s if k not in th or not (th[k] == th_s[k] or th[k] != th[k]))
-            le = s.lees_edwards
-            crossings = None if le is None else [int(ps.view.lees_edwards.crossings), int(le.crossings)]
+            # the boundaries' event counts (sheared crossings, wall reflections), summed over the
+            # ranks on the view, against the serial ones
+            counts = [[b.event_counts() for b in sim.drift_hooks if b.event_counts()] for sim in (ps.view, s)]
             report(comm, case=case, grid=ps.grid, first=d0, last=d1, builds=int(s.engine.nlist.n_builds),
-                   thermo_unequal=thermo_diff, sheared_crossings=crossings,
+                   thermo_unequal=thermo_diff, event_counts=counts,
                    seconds={"setup": t1 - t0, "parallel": t2 - t1, "serial": time.perf_counter() - t3})
         comm.Barrier()
 
@@ -337,6 +359,37 @@ def check_fault(comm, folder):
     report(comm, reached=ps.step)  # not reached: the run aborts
 
 
+def check_guard(comm, folder):
+    """A particle kicked to |v| dt = 1.5 spacings after the start: the speed guard trips at
+    step 1 on every rank with the serial message, and rank 0 writes the whole system's frame."""
+    from sdpd.guards import GuardError, Guards
+
+    def kick(sim, state):
+        if np.isin(17, state.id):  # (a row of this domain: owned or a ghost)
+            state.v[state.rows_of([17]), 0] = 150.0
+
+    def attempt(sim, state, frame):
+        sim.guards = Guards(last_frame=frame)
+        kick(sim, state)
+        try:
+            sim.run(50)
+        except GuardError as exc:
+            return str(exc)
+        return None
+    s = on_root_first(comm, lambda: serial("iso3d_lucy_list"))
+    msg_s = attempt(s, s.state, os.path.join(folder, "serial.gsd")) if comm.Get_rank() == 0 else None
+    ps = parallel("iso3d_lucy_list", comm)
+    msg_p = attempt(ps, ps.local.state, os.path.join(folder, "parallel.gsd"))
+    raised = comm.gather(msg_p is not None, root=0)
+    if comm.Get_rank() == 0:
+        import gsd.hoomd
+        with gsd.hoomd.open(os.path.join(folder, "serial.gsd")) as a, gsd.hoomd.open(os.path.join(folder, "parallel.gsd")) as b:
+            fa, fb = a[-1], b[-1]
+            same = bool(np.array_equal(fa.particles.position, fb.particles.position)
+                        and np.array_equal(fa.particles.velocity, fb.particles.velocity))
+        report(comm, serial=msg_s, parallel=msg_p, every_rank_raised=all(raised), frame_equal=same, step=ps.step)
+
+
 def main(argv):
     comm = world()
     check = argv[0]
@@ -346,6 +399,8 @@ def main(argv):
         check_restart(comm, argv[1], *argv[2:3])
     elif check == "crossing":
         check_crossing(comm)
+    elif check == "guard":
+        check_guard(comm, argv[1])
     elif check == "fault":
         check_fault(comm, argv[1])
     else:

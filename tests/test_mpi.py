@@ -50,19 +50,23 @@ def test_every_model_equals_serial_bit_for_bit():
     list rebuilds and migrations), for isothermal SDPD (2D/3D, three kernels, list and cell walk,
     a body force), both thermal forms, DPD with three types, many-body DPD, DPDE, central-force
     and spin SDPD (the spins travel with the particles), chains with bonds and angles across the
-    domain faces, steady Lees-Edwards shear in 2D and oscillatory shear in 3D (particles cross the
-    sheared boundary: the count of crossings is the serial one); and thermo() (energies, pressures
-    by category) equal to the serial one."""
+    domain faces, steady Lees-Edwards shear in 2D and oscillatory shear in 3D, a disc obstacle
+    moving through the fluid (a curved wall whose geometry changes with time); the boundaries'
+    event counts (crossings of the sheared boundary, reflections at the disc: each rank counts its
+    own particles) summed over the ranks equal the serial ones, and thermo() (energies, pressures
+    by category) equals the serial one."""
     _, results = run_driver(2, "trajectory", "200")
-    assert len(results) == 14, results
+    assert len(results) == 15, results
+    counted = 0
     for r in results:
-        if r["sheared_crossings"] is not None:
-            par, ser = r["sheared_crossings"]
-            assert ser >= 1 and par == ser, f"{r['case']}: crossings of the sheared boundary {par} vs serial {ser}"
+        par, ser = r["event_counts"]
+        assert par == ser, f"{r['case']}: boundary event counts {par} vs serial {ser}"
+        counted += sum(v for c in ser for v in c.values()) > 0
         assert not r["thermo_unequal"], f"{r['case']}: thermo() differs from the serial one in {r['thermo_unequal']}"
         assert_equal_everywhere(r["first"], f"{r['case']} first step")
         assert_equal_everywhere(r["last"], f"{r['case']} after 200 steps")
         assert r["builds"] >= 2, f"{r['case']}: no rebuild in 200 steps, migration untested"
+    assert counted == 3, "the sheared and curved-wall cases must have crossings and reflections to compare"
 
 
 @pytest.mark.parametrize("case", ["thermal3d_energy_review_noise", "shear2d_lees_edwards"])
@@ -99,6 +103,15 @@ def test_failure_in_one_rank_stops_all_with_its_message(tmp_path):
     assert "rank 1 of 2 failed at step 30" in p.stderr and "injected failure" in p.stderr, p.stderr[-2000:]
     sim = sdpd.load_checkpoint(str(tmp_path / "fault.h5"))
     assert sim.step == 20
+
+
+def test_guard_trips_on_every_rank_with_the_serial_message(tmp_path):
+    """A particle kicked to 1.5 spacings per step: on two ranks the speed guard raises the
+    serial GuardError (same step, quantity, ids and cause) on every rank, without MPI_Abort,
+    and rank 0 writes the whole system's last frame, equal to the serial one."""
+    _, (r,) = run_driver(2, "guard", str(tmp_path))
+    assert r["serial"] is not None and r["serial"].startswith("step 1: speed"), r
+    assert r["parallel"] == r["serial"] and r["every_rank_raised"] and r["frame_equal"] and r["step"] == 1, r
 
 
 def test_features_not_decomposed_are_refused_before_the_run():
@@ -157,13 +170,35 @@ def test_cli_under_mpiexec_writes_the_serial_files(tmp_path):
         assert all(np.array_equal(a[k], b[k]) for k in a.files), folder
 
 
+def test_cli_unstable_run_under_mpiexec_stops_as_the_serial_one(tmp_path):
+    """The default case at dt = 0.2 (8.6 x the acoustic limit, the dt check off) blows up: on
+    two ranks the guards stop it at the serial step with the serial message (printed once), exit
+    status 1, run.json "unstable" with that error, and the same thermo.csv and last_frame.gsd."""
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    args = ["run", "--steps", "100", "--set", "integrator.dt=0.2", "--set", "integrator.dt_policy=ignore",
+            "--no-progress"]
+    runs = {}
+    for n, name in ((1, "serial"), (2, "mpi")):
+        cmd = ([*_mpiexec(), "-n", str(n)] if n > 1 else []) + _sdpd_cmd() + args + ["--out", str(tmp_path / name)]
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
+        assert p.returncode == 1, (name, p.returncode, p.stderr[-2000:])
+        assert p.stderr.count("sdpd: error:") == 1, p.stderr[-2000:]
+        runs[name] = json.loads((tmp_path / name / "run.json").read_text())
+    assert runs["mpi"]["status"] == runs["serial"]["status"] == "unstable"
+    assert runs["mpi"]["error"] == runs["serial"]["error"], (runs["mpi"]["error"], runs["serial"]["error"])
+    for f in ("thermo.csv", "last_frame.gsd"):
+        assert (tmp_path / "serial" / f).read_bytes() == (tmp_path / "mpi" / f).read_bytes(), f
+
+
 @pytest.mark.parametrize("case", [
     "shear2d",
+    "taylor_couette2d",
     pytest.param("polymer3d", marks=pytest.mark.slow),  # (the default case above has a sibling run)
     pytest.param("couette2d", marks=pytest.mark.slow),
     pytest.param("polymer_shear2d", marks=pytest.mark.slow)])
 def test_builtin_cases_under_mpiexec_equal_serial(tmp_path, case):
-    """Built-in cases that run decomposed (Lees-Edwards shear with its velocity profile; a bonded
+    """Built-in cases that run decomposed (Lees-Edwards shear with its velocity profile; rotating
+    coaxial cylinders with the radial profile, the wall forces and torques; a bonded
     chain with its chain log; a channel between planar walls, one of them moving, with the
     velocity profile and the wall loads; FENE chains under shear, bonds across the sheared
     boundary): 20 steps on 2 ranks write the data files of the serial run byte for byte."""
@@ -172,7 +207,7 @@ def test_builtin_cases_under_mpiexec_equal_serial(tmp_path, case):
     _cli(args + ["--out", str(serial)])
     _cli(args + ["--out", str(par)], n=2)
     names = [n for n in ("thermo.csv", "trajectory.gsd", "final_state.npz", "chains.csv", "profile.csv",
-                         "wall_forces.csv") if (serial / n).exists()]
+                         "wall_forces.csv", "wall_torques.csv", "radial_profile.csv") if (serial / n).exists()]
     assert "thermo.csv" in names
     for name in names:
         assert (par / name).exists(), f"{case}: {name} not written under MPI"

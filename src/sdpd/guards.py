@@ -235,6 +235,13 @@ class Guards:
         self.pairing_warning = None  # the warning's text once issued
         self._warned_dt = False
         self._kinetic_energy = None  # at the last good step
+        # under a domain decomposition (sdpd.parallel): the rows of the domain's own particles
+        # (a function), the communicator whose allgather combines the domains' measurements,
+        # and quiet (no warnings or reports: the ranks other than 0).  Every decision is taken on
+        # the combined numbers, so every rank raises the same GuardError at the same check.
+        self.own_rows = None
+        self.domains = None
+        self.quiet = False
 
     # ------------------------------------------------------------------ helpers
     def _tightest(self, sim):
@@ -275,7 +282,7 @@ class Guards:
                 f"range if the EOS holds beyond it")
 
     def _trip(self, sim, quantity, what, ids, cause=None):
-        if self.last_frame is not None:
+        if self.last_frame is not None and self.own_rows is None:  # (decomposed: sdpd.parallel writes it)
             try:
                 from .io.gsd_writer import write_gsd_frame
                 write_gsd_frame(self.last_frame, sim)
@@ -304,16 +311,60 @@ class Guards:
         """|v_i| of every particle (for the ids of a message; the checks use the scan)."""
         return np.sqrt((st.v ** 2).sum(1))
 
+    # ------------------------------------------------------------------ over the domains
+    def _own(self, a):
+        """``a`` (per row) on the rows this check covers: all, or the domain's own."""
+        return a if a is None or self.own_rows is None else a[self.own_rows()]
+
+    def _gather(self, value) -> list:
+        return [value] if self.own_rows is None else self.domains.allgather(value)
+
+    def _any(self, flag) -> bool:
+        return any(self._gather(bool(flag)))
+
+    def _top_ids(self, sim, values, k=10):
+        """Global ids of the particles with the ``k`` largest ``values`` (per row), over every domain."""
+        vals, ids = self._own(values), self._own(sim.state.id)
+        top = self._largest(vals, k)
+        parts = self._gather((vals[top], ids[top]))
+        v, i = (np.concatenate([p[n] for p in parts]) for n in (0, 1))
+        return i[self._largest(v, k)]
+
+    def _ids_where(self, sim, mask):
+        """Global ids of the particles of ``mask`` (per row), over every domain."""
+        return np.concatenate(self._gather(self._own(sim.state.id)[self._own(mask)]))
+
+    def _scan(self, sim, rho=None) -> dict:
+        """:func:`scan_particles` of the covered rows, combined over the domains."""
+        st = sim.state
+        s = scan_particles(self._own(st.v), self._own(sim.f), self._own(sim.inverse_masses), self._own(st.mass),
+                           self._own(sim.f2), self._own(rho))
+        if self.own_rows is None:
+            return s
+        parts = self.domains.allgather(s)
+        out = {k: max(p[k] for p in parts) for k in ("v2max", "a2max", "rho_max")}
+        out.update({k: sum(p[k] for p in parts) for k in ("kinetic_energy", "mass")})
+        out["rho_min"] = min(p["rho_min"] for p in parts)
+        out["finite"] = all(p["finite"] for p in parts)
+        return out
+
+    def _limits(self, sim, d, vmax, amax) -> dict:
+        """The dt limits at the largest speed and acceleration of every domain (each limit the
+        smallest of the domains': every limit is a minimum over particles)."""
+        lim = timestep_limits(sim.model, sim.state, d=d, vmax=vmax, amax=amax)
+        if self.own_rows is None:
+            return lim
+        parts = self.domains.allgather(lim)
+        return {k: min(p[k] for p in parts) for k in lim}
+
     # ------------------------------------------------------------------ the checks
     def begin(self, sim):
         """Take the current state as the last good one (called by Simulation.run before its
         first step): its kinetic energy and dt limits are the references of the next check."""
-        st = sim.state
-        s = scan_particles(st.v, sim.f, sim.inverse_masses, st.mass, sim.f2)
+        s = self._scan(sim)
         if s["finite"]:
             self._kinetic_energy = s["kinetic_energy"]
-            self.last_limits = timestep_limits(sim.model, st, d=sim.density, vmax=math.sqrt(s["v2max"]),
-                                               amax=math.sqrt(s["a2max"]))
+            self.last_limits = self._limits(sim, sim.density, math.sqrt(s["v2max"]), math.sqrt(s["a2max"]))
 
     def check(self, sim, full=False):
         """Raise :class:`GuardError` if the state after the current step is bad; ``full``: the
@@ -321,39 +372,39 @@ class Guards:
         st = sim.state
         d = sim.density
         rho = st.mass * d if d is not None and d.shape[0] == st.N else None
-        s = scan_particles(st.v, sim.f, sim.inverse_masses, st.mass, sim.f2, rho)
+        s = self._scan(sim, rho)
         self._limits_now = None
         if not s["finite"]:
             self._non_finite(sim, rho)
+        bad_fields = [name for name, a in st.extra.items() if a.dtype.kind == "f" and not np.isfinite(self._own(a)).all()]
+        bad_fields = set().union(*self._gather(bad_fields))
         for name, a in st.extra.items():
-            if a.dtype.kind == "f" and not np.isfinite(a).all():
-                self._trip(sim, name, "is not finite",
-                           st.id[~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)])
+            if name in bad_fields:
+                self._trip(sim, name, "is not finite", self._ids_where(sim, ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)))
         dt, delta = sim.integrator.dt, st.spacing
         vmax, amax = math.sqrt(s["v2max"]), math.sqrt(s["a2max"])
-        lim = timestep_limits(sim.model, st, d=d, vmax=vmax, amax=amax)
+        lim = self._limits(sim, d, vmax, amax)
         self._limits_now = lim
         if self.max_displacement and vmax * dt > self.max_displacement * delta:
             self._trip(sim, "speed", f"|v| dt = {vmax * dt / delta:.3g} Delta per step, above the limit "
-                       f"{self.max_displacement:g} Delta,", st.id[self._largest(self._speeds(st))])
+                       f"{self.max_displacement:g} Delta,", self._top_ids(sim, self._speeds(st)))
         if self.max_kick and amax * dt * dt > self.max_kick * delta:
             f = sim.f if sim.f2 is None else sim.f + sim.f2
             acc = np.sqrt((f ** 2).sum(1)) * sim.inverse_masses
             self._trip(sim, "acceleration", f"|a| dt^2 = {amax * dt * dt / delta:.3g} Delta per step, "
-                       f"above the limit {self.max_kick:g} Delta,", st.id[self._largest(acc)])
+                       f"above the limit {self.max_kick:g} Delta,", self._top_ids(sim, acc))
         ke, ke_prev = s["kinetic_energy"], self._kinetic_energy
         floor = 0.5 * s["mass"] * (1e-3 * delta / dt) ** 2
         if self.max_energy_growth and ke_prev is not None and ke > self.max_energy_growth * max(ke_prev, floor):
             speed = self._speeds(st) * (sim.inverse_masses > 0)
             self._trip(sim, "kinetic energy", f"grew {ke / ke_prev:.3g} x in one step ({ke_prev:.4g} -> "
-                       f"{ke:.4g}), above the limit {self.max_energy_growth:g} x,",
-                       st.id[self._largest(speed)])
+                       f"{ke:.4g}), above the limit {self.max_energy_growth:g} x,", self._top_ids(sim, speed))
         bounds = self.density_bounds(sim) if rho is not None else None
         if bounds is not None and (s["rho_min"] < bounds[0] or s["rho_max"] > bounds[1]):
             lo, hi = bounds
             worst = s["rho_min"] if s["rho_min"] < lo else s["rho_max"]
             self._trip(sim, "density", f"{worst:.4g} outside the valid range [{lo:.4g}, {hi:.4g}]",
-                       st.id[(rho < lo) | (rho > hi)], self._density_cause(sim, vmax))
+                       self._ids_where(sim, (rho < lo) | (rho > hi)), self._density_cause(sim, vmax))
         if self.timestep and sim.dt_policy != "ignore" and dt > lim["limit"]:
             which = min((k for k in ("acoustic", "viscous", "force", "thermal") if k in lim),
                         key=lambda k: lim[k])
@@ -362,10 +413,11 @@ class Guards:
                 big = (np.sqrt((sim.f ** 2).sum(1)) * sim.inverse_masses if which == "force"
                        else (st.v ** 2).sum(1))
                 self.last_limits = lim
-                self._trip(sim, f"{which} time step", msg, st.id[self._largest(big)])
+                self._trip(sim, f"{which} time step", msg, self._top_ids(sim, big))
             elif not self._warned_dt:
                 self._warned_dt = True
-                warnings.warn(f"step {sim.step}: {which} {msg}", TimeStepWarning, stacklevel=3)
+                if not self.quiet:
+                    warnings.warn(f"step {sim.step}: {which} {msg}", TimeStepWarning, stacklevel=3)
         if full or sim.step % self.pair_period == 0:
             self.check_pairs(sim)
         self.last_limits = lim
@@ -380,13 +432,14 @@ class Guards:
             arrays.append(("density", rho))
         for name, a in arrays:
             bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
-            if bad.any():
+            if self._any(self._own(bad).any()):
                 cause = None
-                if name in ("force", "density") and np.isfinite(st.x).all():
-                    close = self._nearest(sim)[0][bad].min()
+                if name in ("force", "density") and not self._any(not np.isfinite(self._own(st.x)).all()):
+                    near = self._own(self._nearest(sim)[0])[self._own(bad)]
+                    close = min(self._gather(float(near.min()) if near.size else math.inf))
                     if self.stop_distance and close < (self.stop_distance * st.spacing) ** 2:
                         cause = self._coincidence_cause(sim, math.sqrt(close))
-                self._trip(sim, name, "is not finite", st.id[bad], cause)
+                self._trip(sim, name, "is not finite", self._ids_where(sim, bad), cause)
 
     def _nearest(self, sim):
         nl = sim.engine.nlist
@@ -415,26 +468,33 @@ class Guards:
     def check_pairs(self, sim):
         """The stop distance and the pairing measurement (see the module docstring)."""
         st = sim.state
-        if not np.isfinite(st.x).all():  # (finite velocities keep them finite; checked here too)
-            self._trip(sim, "position", "is not finite", st.id[~np.isfinite(st.x).all(axis=1)])
+        bad_x = ~np.isfinite(st.x).all(axis=1)
+        if self._any(self._own(bad_x).any()):  # (finite velocities keep them finite; checked here too)
+            self._trip(sim, "position", "is not finite", self._ids_where(sim, bad_x))
         if not (self.stop_distance or self.paired_fraction):
             return
-        near2, _ = self._nearest(sim)
+        near2 = self._nearest(sim)[0]
+        own = self._own(near2)
+        parts = self._gather((float(own.min()) if own.size else math.inf, own.shape[0],
+                              int(np.count_nonzero(own < (self.pair_distance * st.spacing) ** 2))))
+        nearest, n, n_paired = min(p[0] for p in parts), sum(p[1] for p in parts), sum(p[2] for p in parts)
         delta = st.spacing
-        if self.stop_distance and near2.min() < (self.stop_distance * delta) ** 2:
-            bad = near2 < (self.stop_distance * delta) ** 2
-            r = math.sqrt(near2.min())
+        if self.stop_distance and nearest < (self.stop_distance * delta) ** 2:
+            r = math.sqrt(nearest)
             self._trip(sim, "pair distance", f"{r:.3g} below the stop distance "
-                       f"{self.stop_distance * delta:.3g}", st.id[bad], self._coincidence_cause(sim, r))
+                       f"{self.stop_distance * delta:.3g}", self._ids_where(sim, near2 < (self.stop_distance * delta) ** 2),
+                       self._coincidence_cause(sim, r))
         kern = sim.model.kernel
-        if not isinstance(kern, _SPH_KERNELS) or st.N == 0:
+        if not isinstance(kern, _SPH_KERNELS) or n == 0:
             return  # DPD-like soft forces overlap by design: no pairing to report
-        frac = float(np.mean(near2 < (self.pair_distance * delta) ** 2))
-        self.pairing = (sim.step, frac, math.sqrt(float(near2.min())))
+        frac = n_paired / n
+        self.pairing = (sim.step, frac, math.sqrt(nearest))
         if self.paired_fraction and frac > self.paired_fraction and self.pairing_warning is None:
             self.pairing_warning = pairing_message(sim.step, frac, self.pairing[2], self.pair_distance,
                                                    kern, delta, st.dim)
-            if self.report is not None:
+            if self.quiet:
+                pass
+            elif self.report is not None:
                 self.report(self.pairing_warning)
             else:
                 warnings.warn(self.pairing_warning, PairingWarning, stacklevel=3)

@@ -140,6 +140,10 @@ class State:
     ``topology`` (:class:`sdpd.topology.Topology`) holds bonds and angles by global id.
     """
 
+    #: The particle count the mean spacing refers to: None, this state's N; a domain's state
+    #: under MPI (:mod:`sdpd.parallel`) holds part of the system in the whole box: the system's N.
+    spacing_count = None
+
     def __init__(self, box: Box, x, v=None, mass=1.0, ids=None, types=None, type_names=("A",)):
         self.box = box
         x = np.array(x, dtype=np.float64)
@@ -318,8 +322,9 @@ class State:
 
     @property
     def spacing(self) -> float:
-        """Mean particle spacing Delta = (V_box/N)^(1/D) [length]."""
-        return (self.box.volume / self.N) ** (1.0 / self.dim)
+        """Mean particle spacing Delta = (V_box/N)^(1/D) [length] (N: :attr:`spacing_count` when
+        set)."""
+        return (self.box.volume / (self.spacing_count or self.N)) ** (1.0 / self.dim)
 
     def unwrapped(self):
         return self.x + self.image * self.box.L

@@ -10,11 +10,38 @@ from __future__ import annotations
 
 import abc
 
+import numpy as np
+
 __all__ = ["DriftHook"]
 
 
 class DriftHook(abc.ABC):
     """Base of the boundaries that act around the drift."""
+
+    #: Under a domain decomposition (:mod:`sdpd.parallel`): a function giving the rows of the
+    #: domain's own particles, the only ones :meth:`counted_mask` counts (a ghost row is another
+    #: rank's particle).  None: every row counts.
+    counted_rows = None
+
+    def set_time(self, t: float) -> None:
+        """Set the boundary's clock to ``t`` [time] (a moving geometry, a sheared image offset);
+        default: the boundary has none."""
+
+    def event_counts(self) -> dict:
+        """The boundary's event counters by name (particles reflected, wrapped, ...), as ints; a
+        decomposed run sums them over the ranks.  Default: none."""
+        return {}
+
+    def set_event_counts(self, counts: dict) -> None:
+        """Set the counters of :meth:`event_counts` (default: none to set)."""
+
+    def counted_mask(self, rows) -> np.ndarray:
+        """Which of the row indices ``rows`` count in :meth:`event_counts` (boolean, same length):
+        all of them, or those among :attr:`counted_rows`."""
+        rows = np.asarray(rows)
+        if self.counted_rows is None:
+            return np.ones(rows.shape[0], bool)
+        return np.isin(rows, self.counted_rows())
 
     def before_drift(self, sim) -> None:
         """Called before the drift (default: nothing)."""

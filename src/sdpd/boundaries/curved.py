@@ -289,6 +289,14 @@ class CurvedWalls(DriftHook):
     def reflections(self) -> int:
         return sum(w.reflections for w in self.walls)
 
+    def event_counts(self) -> dict:
+        """``reflections/<k>``: the fluid particles put back across wall k's surface so far."""
+        return {f"reflections/{k}": int(w.reflections) for k, w in enumerate(self.walls)}
+
+    def set_event_counts(self, counts: dict) -> None:
+        for k, w in enumerate(self.walls):
+            w.reflections = int(counts[f"reflections/{k}"])
+
     def is_wall(self, state) -> np.ndarray:
         return state.type > 0
 
@@ -424,7 +432,7 @@ class CurvedWalls(DriftHook):
             if hit.size == 0:
                 continue
             any_hit = True
-            w.reflections += int(hit.size)
+            w.reflections += int(self.counted_mask(hit).sum())
             x = st.x[hit]
             n = w.normal(x, self.box)
             depth = -h - s[hit]  # below the reflection surface s = -h

@@ -63,9 +63,6 @@ class LeesEdwards(DriftHook):
         self.active = (g != 0.0) if active is None else bool(active)
         self.time = 0.0
         self.crossings = 0  # particles wrapped across the sheared boundary so far
-        # under a domain decomposition: a function giving the rows of the domain's own particles,
-        # the only ones counted in ``crossings`` (None: every row)
-        self.counted_rows = None
         self._img_y = None
 
     def set_time(self, t: float):
@@ -107,10 +104,7 @@ class LeesEdwards(DriftHook):
         moved = np.nonzero(k)[0]
         if moved.size == 0:
             return
-        if self.counted_rows is None:
-            self.crossings += int(np.abs(k[moved]).sum())
-        else:
-            self.crossings += int(np.abs(k[np.intersect1d(moved, self.counted_rows())]).sum())
+        self.crossings += int(np.abs(k[moved][self.counted_mask(moved)]).sum())
         box = st.box
         kk = k[moved].astype(np.float64)
         x = st.x[moved, 0] - kk * self.offset(box)
@@ -128,6 +122,12 @@ class LeesEdwards(DriftHook):
         st.v[moved, 0] -= dv
         if sim.predicted_velocities is not None:
             sim.predicted_velocities[moved, 0] -= dv
+
+    def event_counts(self) -> dict:
+        return {"crossings": int(self.crossings)}
+
+    def set_event_counts(self, counts: dict) -> None:
+        self.crossings = int(counts["crossings"])
 
     def to_dict(self):
         return {"type": "lees_edwards", "shear_rate": self.shear_rate}

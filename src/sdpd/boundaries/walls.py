@@ -129,10 +129,10 @@ class Channel(DriftHook):
         fluid = ~self.is_wall(st)
         below = fluid & (y <= self.lo)
         above = fluid & (y >= self.hi)
-        nb, na = int(below.sum()), int(above.sum())
-        if nb + na == 0:
+        hit = np.nonzero(below | above)[0]
+        if hit.size == 0:
             return
-        self.reflections += nb + na
+        self.reflections += int(self.counted_mask(hit).sum())
         for mask, ys in ((below, self.lo), (above, self.hi)):
             if mask.any():
                 st.x[mask, a] = 2.0 * ys - st.x[mask, a]
@@ -145,6 +145,13 @@ class Channel(DriftHook):
         y = state.x[:, self.axis]
         fluid = ~self.is_wall(state)
         return int(np.sum(fluid & ((y <= self.lo) | (y >= self.hi))))
+
+    def event_counts(self) -> dict:
+        """``reflections``: the fluid particles put back across a wall surface so far."""
+        return {"reflections": int(self.reflections)}
+
+    def set_event_counts(self, counts: dict) -> None:
+        self.reflections = int(counts["reflections"])
 
     def to_dict(self):
         return {"type": "channel", "lo": self.lo, "hi": self.hi, "axis": self.axis,

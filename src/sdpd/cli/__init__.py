@@ -78,17 +78,22 @@ def main(argv=None) -> int:
         # past a file-size limit a write then fails (EFBIG) and is reported, instead of the
         # signal killing the process
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    from .parallel_runner import launcher_rank
+
+    def error(text):  # under mpiexec every rank stops with the same error: rank 0 says it
+        if launcher_rank() == 0:
+            for line in str(text).splitlines():
+                print(f"sdpd: error: {line}", file=sys.stderr)
     try:
         return SUBCOMMANDS[args.command].command(args)
     except (CaseError, UserError, CheckpointError, StateError, CacheError) as exc:
-        for line in str(exc).splitlines():
-            print(f"sdpd: error: {line}", file=sys.stderr)
+        error(exc)
         return 2
     except CheckpointWriteError as exc:  # a full disk, a lost permission: as a failed run
-        print(f"sdpd: error: {exc}", file=sys.stderr)
+        error(exc)
         return 1
     except SimulationError as exc:
-        print(f"sdpd: error: {exc}", file=sys.stderr)
+        error(exc)
         return 1
     except KeyboardInterrupt:
         print("sdpd: interrupted", file=sys.stderr)

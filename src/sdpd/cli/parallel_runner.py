@@ -15,6 +15,7 @@ import time
 
 from .._version import __version__
 from ..config import case_to_toml
+from ..errors import SimulationError
 from .common import UserError, prepare_out
 from .run_folder import RUN_JSON, check_writable, write_json
 
@@ -37,6 +38,14 @@ def mpi_world_size() -> int:
     return MPI.COMM_WORLD.Get_size()
 
 
+def launcher_rank() -> int:
+    """This process's rank as the MPI launcher's environment gives it (0 without a launcher)."""
+    for k in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK", "MV2_COMM_WORLD_RANK"):
+        if os.environ.get(k, "").isdigit():
+            return int(os.environ[k])
+    return 0
+
+
 def _agree(comm, fn):
     """``fn()`` on rank 0, its result (or its exception, raised) on every rank."""
     out, err = None, None
@@ -55,14 +64,16 @@ def run_case_parallel(case, out, say=print, overwrite=False, restart=None, check
                       source="case"):
     """Run a resolved case on the ranks of MPI.COMM_WORLD into ``out``; returns the summary
     dict (the one written to run.json) on every rank.  ``say`` prints on rank 0 only."""
-    from ..config import build_simulation
+    from ..config import build_guards, build_simulation
+    from ..guards import GuardError
     from ..io import RunLog, write_state
     from ..io.checkpoint import read_checkpoint_extras
     from ..parallel import ParallelSimulation, world
     from ..parallel.simulation import NotDecomposedError, share_cores
     from .flow_outputs import (finish_flow_operations, flow_checkpoint_extras, flow_operations,
                                restore_flow_operations)
-    from .runner import CHECKPOINT, _final_thermo, _load_restart, _mean_second_half, _operations, run_identity
+    from .runner import (CHECKPOINT, _final_thermo, _load_restart, _mean_second_half, _operations, _Reporter,
+                         run_identity)
 
     comm = world()
     rank, size = comm.Get_rank(), comm.Get_size()
@@ -99,6 +110,11 @@ def run_case_parallel(case, out, say=print, overwrite=False, restart=None, check
     meta = {"case": case, "source": str(source), "run_id": run_id}
     started = log = thermo = None
     flow_ops = {}
+    report = _Reporter(say) if root else None
+    # the guards on every rank, deciding on the combined numbers; rank 0 reports and writes the
+    # last frame (ParallelSimulation.guards)
+    ps.guards = build_guards(case, last_frame=os.path.join(out, "last_frame.gsd"),
+                             report=report.warning if root else None)
 
     def open_outputs():
         nonlocal started, log, thermo, flow_ops
@@ -113,6 +129,7 @@ def run_case_parallel(case, out, say=print, overwrite=False, restart=None, check
                    "grid": list(ps.grid), "threads_per_rank": ps.threads}
         write_json(os.path.join(out, RUN_JSON), started)
         log = RunLog(os.path.join(out, "run.log"), mode="a" if append else "w")
+        report.attach(log)
         log.event(f"sdpd {__version__}: {'restart from ' + str(restart) if restart else 'new run'} {run_id} of "
                   f"{source} on {size} MPI ranks (grid {' x '.join(map(str, ps.grid))}, {ps.threads} thread(s) "
                   f"each); command: {' '.join(sys.argv)}")
@@ -138,22 +155,28 @@ def run_case_parallel(case, out, say=print, overwrite=False, restart=None, check
     comm.Barrier()
 
     def checkpoint():
+        ps.check_pairs()  # the guards' pair checks: no checkpoint of a rejected state
         ps.save_checkpoint(ckpt_path, meta=meta, extras=flow_checkpoint_extras(flow_ops) if root else None)
         if root:
             log.event(f"checkpoint at step {ps.step} -> {ckpt_path}")
 
     t1 = time.perf_counter()
     chunk = period if period else max(1, steps // 10)
-    while ps.step < total:
-        nxt = min(total, (ps.step // chunk + 1) * chunk)
-        ps.run(nxt - ps.step)
-        if period and ps.step % period == 0 and ps.step < total:
-            checkpoint()
-        if root:
-            rate = (ps.step - case_start) / max(time.perf_counter() - t1, 1e-9)
-            say(f"step {ps.step}/{total} ({rate:.1f} steps/s)")
-    run_seconds = time.perf_counter() - t1
-    checkpoint()
+    status, error = "completed", None
+    try:
+        while ps.step < total:
+            nxt = min(total, (ps.step // chunk + 1) * chunk)
+            ps.run(nxt - ps.step)
+            if period and ps.step % period == 0 and ps.step < total:
+                checkpoint()
+            if root:
+                rate = (ps.step - case_start) / max(time.perf_counter() - t1, 1e-9)
+                say(f"step {ps.step}/{total} ({rate:.1f} steps/s)")
+        run_seconds = time.perf_counter() - t1
+        checkpoint()
+    except GuardError as exc:  # the same on every rank: the last good checkpoint stays
+        status, error = "unstable", str(exc)
+        run_seconds = time.perf_counter() - t1
     view = ps.update_view(want_virial=False)
     summary = None
     if root:
@@ -162,24 +185,41 @@ def run_case_parallel(case, out, say=print, overwrite=False, restart=None, check
                 if op not in flow_ops.values():
                     op.close()
             flow_summary = finish_flow_operations(case, view, out, flow_ops, log, say)
-            if case["output"]["final_state"]:
+            if case["output"]["final_state"] and error is None:
                 write_state(os.path.join(out, "final_state.npz"), view)
                 write_state(os.path.join(out, "final_state.gsd"), view)
             done = ps.step - case_start
             summary = dict(started)
-            summary.update({"status": "completed", "steps": done, "last_step": ps.step,
+            summary.update({"status": status, "steps": done, "last_step": ps.step,
                             "build_seconds": t_build, "run_seconds": run_seconds,
                             "total_seconds": time.perf_counter() - t0,
                             "steps_per_second": done / run_seconds if run_seconds > 0 else None,
                             "us_per_particle_step": 1e6 * run_seconds / (done * st.N) if done else None,
                             "compile_seconds": 0.0,
-                            "final_thermo": _final_thermo(view, thermo)})
+                            })
+            if error is None:
+                summary["final_thermo"] = _final_thermo(view, thermo)
+            else:
+                summary["error"] = error
+                log.event(f"stopped: {error}")
+                if os.path.exists(ckpt_path):
+                    log.event(f"the last good checkpoint is {ckpt_path}; the offending state is in "
+                              f"{os.path.join(out, 'last_frame.gsd')}")
+            guards = ps.guards
+            if guards is not None and guards.pairing is not None:
+                step_, frac, closest = guards.pairing
+                summary["pairing"] = {"step": step_, "paired_fraction": frac, "closest_pair": closest,
+                                      "pair_distance": guards.pair_distance * st.spacing}
+                if guards.pairing_warning:
+                    summary["pairing"]["warning"] = guards.pairing_warning
             summary.update(flow_summary)
             if thermo is not None and thermo.rows:
                 summary["mean_kT_second_half"] = _mean_second_half(os.path.join(out, "thermo.csv"), "kT")
-            log.event(f"completed: {done} steps in {run_seconds:.1f} s on {size} ranks")
+            log.event(f"{status}: {done} steps in {run_seconds:.1f} s on {size} ranks")
             log.close()
             write_json(os.path.join(out, RUN_JSON), summary)
         except Exception as exc:  # noqa: BLE001 - every rank stops
             ps.abort(exc)
+    if error is not None:
+        raise SimulationError(error)
     return comm.bcast(summary, root=0)

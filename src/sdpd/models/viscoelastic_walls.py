@@ -25,7 +25,7 @@ import numpy as np
 from ..physics import FASTMATH
 from .isothermal import isothermal_pair
 from .viscoelastic import OldroydBSDPD
-from .wall_sdpd import check_wall_options, morris_factors, wall_parameters
+from .wall_sdpd import WallModel, check_wall_options, morris_factors, wall_parameters
 
 __all__ = ["WallOldroydBSDPD", "wall_oldroyd_pair_2d", "wall_oldroyd_pair_3d"]
 
@@ -93,7 +93,7 @@ def wall_oldroyd_pair_3d(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
             wi * bz * dx, wj * bz * dx, wi * bz * dy, wj * bz * dy, wi * bz * dz, wj * bz * dz)
 
 
-class WallOldroydBSDPD(OldroydBSDPD):
+class WallOldroydBSDPD(WallModel, OldroydBSDPD):
     """OldroydBSDPD next to planar frozen-particle walls (module docstring).
 
     Parameters

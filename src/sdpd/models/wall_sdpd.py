@@ -25,6 +25,7 @@ and aux columns 3-5 = Omega of a wall particle's wall (0 for fluid particles).
 """
 from __future__ import annotations
 
+import copy
 import math
 
 import numba as nb
@@ -104,6 +105,20 @@ def wall_parameters(p, beta_max, wall_noise):
     return out
 
 
+class WallModel:
+    """Mixin of the models next to frozen-particle walls: they read the wall geometry
+    :attr:`walls` (its signed distances, and a curved wall's angular velocities) each step."""
+
+    walls = None
+
+    def with_walls(self, walls):
+        """A shallow copy of the model reading ``walls`` (a copy of its geometry that another
+        simulation advances: a domain of :mod:`sdpd.parallel`)."""
+        out = copy.copy(self)
+        out.walls = walls
+        return out
+
+
 def check_wall_options(owner: str, walls, beta_max, wall_noise):
     """Validated (walls, beta_max, wall_noise) of a wall model ``owner`` (its class name)."""
     if not hasattr(walls, "signed_distance"):
@@ -117,7 +132,7 @@ def check_wall_options(owner: str, walls, beta_max, wall_noise):
     return walls, beta_max, wall_noise
 
 
-class WallSDPD(IsothermalSDPD):
+class WallSDPD(WallModel, IsothermalSDPD):
     """Isothermal SDPD (docs/model.md) next to frozen-particle walls (docs/walls-and-flows.md, Morris).
 
     Parameters

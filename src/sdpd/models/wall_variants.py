@@ -45,7 +45,7 @@ import numpy as np
 from ..physics import FASTMATH
 from .central import CentralSDPD, central_pair
 from .spin import SpinSDPD, midpoint_velocity, spin_pair_forces
-from .wall_sdpd import WALL_NOISE, check_wall_options, morris_factors
+from .wall_sdpd import WALL_NOISE, WallModel, check_wall_options, morris_factors
 
 __all__ = ["WallCentralSDPD", "WallSpinSDPD", "central_wall_pair", "spin_wall_pair_2d",
            "spin_wall_pair_3d"]
@@ -92,7 +92,7 @@ def spin_wall_pair_3d(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     return cx, cy, cz, fdx, fdy, fdz, frx, fry, frz, nx, nx, ny, ny, nz, nz
 
 
-class WallCentralSDPD(CentralSDPD):
+class WallCentralSDPD(WallModel, CentralSDPD):
     """Central-force SDPD (:class:`CentralSDPD`) next to frozen-particle walls (module docstring).
 
     Parameters
@@ -142,7 +142,7 @@ class WallCentralSDPD(CentralSDPD):
                 f"beta_max={self.beta_max}, wall_noise={self.wall_noise!r})")
 
 
-class WallSpinSDPD(SpinSDPD):
+class WallSpinSDPD(WallModel, SpinSDPD):
     """Spin SDPD (:class:`SpinSDPD`) next to frozen-particle walls (module docstring); integrate
     with :class:`sdpd.integrators.SpinVerlet`.
 

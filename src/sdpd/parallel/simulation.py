@@ -16,12 +16,15 @@ import numpy as np
 
 from ..boundaries.lees_edwards import LeesEdwardsNeighborList
 from ..boundaries.oscillatory_shear import HomogeneousShearForce
+from ..boundaries.curved import CurvedWalls
 from ..boundaries.walls import Channel
 from ..errors import SimulationError
+from ..guards import GuardError, Guards
 from ..forces.body import BodyForce, ReversePoiseuilleForce
 from ..forces.bonded import AngleForce, BondForce
 from ..io.checkpoint import save_checkpoint
 from ..models.viscoelastic import OldroydBSDPD
+from ..models.wall_sdpd import WallModel
 from ..simulation import Simulation
 from ..state import State
 from .exchange import STATE_ARRAYS, GhostExchange
@@ -89,9 +92,10 @@ class ParallelSimulation:
         Ranks along x, y, z; default :func:`sdpd.parallel.grid.choose_grid`.
     threads : int, optional
         numba threads per rank; default :func:`share_cores` (the ranks of a node share it).
-    walls : sdpd.boundaries.walls.Channel, optional
-        Planar walls of frozen particles (the model a wall model, e.g. :class:`sdpd.WallSDPD`):
-        each rank freezes the wall types and reflects its fluid particles at the wall surfaces.
+    walls : sdpd.boundaries.walls.Channel or sdpd.boundaries.curved.CurvedWalls, optional
+        Planar or curved walls of frozen particles (the model a wall model, e.g.
+        :class:`sdpd.WallSDPD`, of these walls): each rank freezes the wall types and reflects its
+        fluid particles at the wall surfaces, with its own copy of the walls (and of the model).
     lees_edwards : sdpd.boundaries.lees_edwards.LeesEdwards, optional
         A sheared y boundary (also the oscillatory one).  The domains are then not cut along x,
         the direction of the image offset (the grid is 1 x p_y x p_z).
@@ -129,9 +133,9 @@ class ParallelSimulation:
                              f"the communicator {self.size}")
         # the view: a serial Simulation of the whole system on rank 0 (its constructor checks
         # dt as the serial run does); the verdict goes to every rank
-        if walls is not None and not isinstance(walls, Channel):
+        if walls is not None and not isinstance(walls, (Channel, CurvedWalls)):
             raise NotDecomposedError(f"ParallelSimulation: the boundary {type(walls).__name__} does not run under "
-                                     f"MPI yet (planar walls, Channel, do); run on one rank")
+                                     f"MPI yet (planar and curved walls do); run on one rank")
         self.view = None
         err = None
         if self.rank == 0:
@@ -141,7 +145,7 @@ class ParallelSimulation:
                 else:
                     self.view = Simulation(state.copy(), model, integrator, seed=seed, skin=skin,
                                            dt_policy=dt_policy, step=step, forces=list(forces),
-                                           lees_edwards=copy.copy(lees_edwards))
+                                           lees_edwards=lees_edwards)
                     if walls is not None:
                         walls.attach(self.view)
             except Exception as exc:  # noqa: BLE001 - re-raised on every rank
@@ -161,33 +165,42 @@ class ParallelSimulation:
         local = State.from_arrays(box, *(rows[k] for k in STATE_ARRAYS), type_names=state.type_names,
                                   extra={k[6:]: a for k, a in rows.items() if k.startswith("extra/")},
                                   source=f"rank {self.rank}")
+        local.spacing_count = state.N  # Delta (the guards, the dt limits) is the whole system's
         for spec in state.field_specs.values():
             local.declare_field(spec)
         if state.topology.groups():  # bonds and angles: those whose particles are all local rows
             self.exchange.topology = state.topology.copy()
             local.topology = self.exchange.local_topology(local.id)
-        # the local copy of the sheared boundary counts the crossings of the domain's own particles
-        # (the view adds those of every rank to the count it started from)
-        self._crossings0 = 0 if lees_edwards is None else int(lees_edwards.crossings)
-        local_le = None
-        if lees_edwards is not None:
-            local_le = copy.copy(lees_edwards)
-            local_le.crossings = 0
-            local_le.counted_rows = lambda: self.exchange._rows(self.local.state)
-        # the local forces are copies: a force keeps the energy and virial of its last evaluation,
-        # and on rank 0 the view's (of the whole system) must not be those of the domain
-        self.local = Simulation(local, model, integrator, seed=seed, skin=skin, dt_policy="ignore", step=step,
-                                forces=[copy.copy(f) for f in forces], lees_edwards=local_le,
+        # the local simulation has its own copies of the boundaries (their time and counters are
+        # the domain's; a model that reads the wall geometry reads the local copy) and of the
+        # forces (a force keeps the energy and virial of its last evaluation: on rank 0 the
+        # view's, of the whole system, must not be those of the domain)
+        local_le = copy.copy(lees_edwards)
+        local_walls = copy.deepcopy(walls)
+        local_model = model
+        if isinstance(model, WallModel) and walls is not None and model.walls is walls:
+            local_model = model.with_walls(local_walls)
+        self._boundaries = [(b, lb) for b, lb in ((walls, local_walls), (lees_edwards, local_le)) if b is not None]
+        self._counts0 = [b.event_counts() for b, _ in self._boundaries]
+        for _, lb in self._boundaries:  # each rank counts the events of its own particles
+            lb.set_event_counts({k: 0 for k in lb.event_counts()})
+            lb.counted_rows = lambda: self.exchange._rows(self.local.state)
+        self.local = Simulation(local, local_model, integrator, seed=seed, skin=skin, dt_policy="ignore",
+                                step=step, forces=[copy.copy(f) for f in forces], lees_edwards=local_le,
                                 prepare_engine=lambda eng: self.exchange.attach(eng, self.n_global, local))
-        if walls is not None:  # the reflection before the exchange, as in the serial step
-            copy.copy(walls).attach(self.local)
+        if local_walls is not None:  # the reflection before the exchange, as in the serial step
+            local_walls.attach(self.local)
         self.local.drift_hooks.append(self.exchange)
         self.local.keep_force_inputs = True  # the view's virial at output steps needs them
+        self.local.dt_policy = dt_policy  # (for the guards' dt check; the view checked dt at the start)
         if _restored is not None:
             self._restore_local(_restored, rows)
         self.writers: list = []
         self.loggers: list = []
-        self.timings = {"steps": 0, "seconds": 0.0}
+        # wall seconds: of run(), and of its output steps by part (the gather to rank 0; rank 0's
+        # filling of the view with its list build; its virial pass; its writers and loggers)
+        self.timings = {"steps": 0, "seconds": 0.0, "output_gather": 0.0, "output_view": 0.0,
+                        "output_virial": 0.0, "output_write": 0.0}
 
     @classmethod
     def from_checkpoint(cls, path, comm=None, grid=None, threads=None):
@@ -203,14 +216,15 @@ class ParallelSimulation:
         inputs, or loaded from the same checkpoint) decomposed over ``comm``, from its current
         step and force evaluation: the same trajectory as ``sim.run``.  On rank 0, ``sim`` becomes
         the view (do not run it any more); its writers, loggers and guards are not carried over.
-        Planar walls (:class:`sdpd.boundaries.walls.Channel`) and Lees-Edwards boundaries run
-        decomposed; curved walls and rigid bodies are refused (they do not yet)."""
-        others = [h for h in sim.drift_hooks if type(h) is not Channel and h is not sim.lees_edwards]
-        if others:
-            names = ", ".join(sorted({type(h).__name__ for h in others}))
-            raise NotDecomposedError(f"ParallelSimulation: the boundaries {names} (curved walls or rigid bodies) "
+        Planar and curved walls (:class:`sdpd.boundaries.walls.Channel`,
+        :class:`sdpd.boundaries.curved.CurvedWalls`) and Lees-Edwards boundaries run decomposed;
+        rigid bodies are refused (they do not yet)."""
+        walls = [h for h in sim.drift_hooks if type(h) in (Channel, CurvedWalls)]
+        others = [h for h in sim.drift_hooks if h not in walls and h is not sim.lees_edwards]
+        if others or len(walls) > 1:
+            names = ", ".join(sorted({type(h).__name__ for h in others})) or "two wall sets"
+            raise NotDecomposedError(f"ParallelSimulation: the boundaries {names} (rigid bodies) "
                                      f"do not run under MPI yet; run on one rank")
-        walls = [h for h in sim.drift_hooks if type(h) is Channel]
         wall_types = set(walls[0].wall_types) if walls else set()
         if set(sim.frozen_types) != wall_types:
             raise NotDecomposedError("ParallelSimulation: frozen particle types other than a channel's walls do not "
@@ -262,14 +276,22 @@ class ParallelSimulation:
     # ------------------------------------------------------------------ properties
     @property
     def guards(self):
-        """None: the run guards (:class:`sdpd.Guards`) do not run decomposed yet."""
-        return None
+        """The run guards (:class:`sdpd.Guards`), or None.  Every rank checks its own particles
+        after each step and the domains' measurements are combined (``allgather``), so every
+        rank takes the serial decision and raises the same :class:`sdpd.GuardError`; the
+        ``last_frame`` (the whole system) is then written by rank 0, warnings and reports come
+        from rank 0.  Set them on every rank."""
+        return self.local.guards
 
     @guards.setter
     def guards(self, value):
         if value is not None:
-            raise NotDecomposedError("ParallelSimulation: the run guards (sdpd.Guards) do not run under MPI yet; "
-                                  "check the run on one rank first")
+            if not isinstance(value, Guards):
+                raise TypeError(f"ParallelSimulation.guards: expected sdpd.Guards, got {type(value).__name__}")
+            value.own_rows = lambda: self.exchange._rows(self.local.state)
+            value.domains = self.comm
+            value.quiet = self.rank != 0
+        self.local.guards = value
 
     @property
     def step(self) -> int:
@@ -311,12 +333,42 @@ class ParallelSimulation:
                 self._output_if_due()
                 if progress is not None and self.rank == 0:
                     progress(self)
+        except GuardError as exc:  # raised by every rank at the same check (combined decisions)
+            self._write_last_frame()
+            raise exc
         except Exception as exc:  # noqa: BLE001 - one rank's failure stops them all
             self.abort(exc)
         finally:
             self.timings["steps"] += self.step - step0
             self.timings["seconds"] += time.perf_counter() - t0
         return self
+
+    def check_pairs(self):
+        """The guards' pair-distance checks now (before a checkpoint, as a serial run does);
+        a tripped guard writes the last frame and raises :class:`sdpd.GuardError` on every rank.
+        Nothing without guards.  Collective."""
+        g = self.local.guards
+        if g is None:
+            return
+        try:
+            g.check_pairs(self.local)
+        except GuardError:
+            self._write_last_frame()
+            raise
+
+    def _write_last_frame(self):
+        """After a tripped guard (every rank here): the rejected state of the whole system to the
+        guards' ``last_frame``, by rank 0 (collective)."""
+        g = self.local.guards
+        if g is None or g.last_frame is None:
+            return
+        view = self.update_view()
+        if self.rank == 0:
+            try:
+                from ..io.gsd_writer import write_gsd_frame
+                write_gsd_frame(g.last_frame, view)
+            except Exception as exc:  # noqa: BLE001 - the guard's error matters more than the frame
+                sys.stderr.write(f"sdpd: could not write the last frame ({exc})\n")
 
     def abort(self, exc):
         """Stop every rank after writing rank ``self.rank``'s message (a failed rank cannot
@@ -344,9 +396,11 @@ class ParallelSimulation:
             return
         view = self.update_view(want_virial=True)
         if self.rank == 0:
+            t0 = time.perf_counter()
             view.writers = list(self.writers)
             view.loggers = list(self.loggers)
             view._act(ops)
+            self.timings["output_write"] += time.perf_counter() - t0
 
     # ------------------------------------------------------------------ gathering
     def gather(self):
@@ -375,11 +429,15 @@ class ParallelSimulation:
         list rebuilt from the positions of the last build (collective; returns the view on
         rank 0, None elsewhere).  ``want_virial``: also evaluate this step's pair virial at the
         step's force velocities, as the serial run's pass collects it."""
-        le = self.local.lees_edwards
-        crossings = 0 if le is None else le.crossings
-        if le is not None and self.size > 1:
-            crossings = self.comm.allreduce(crossings)
+        counts = [lb.event_counts() for _, lb in self._boundaries]
+        if counts and self.size > 1:  # the events of every rank's own particles
+            flat = self.comm.allreduce(np.array([v for c in counts for v in c.values()], np.int64))
+            it = iter(flat.tolist())
+            counts = [{k: next(it) for k in c} for c in counts]
+        t0 = time.perf_counter()
         g = self.gather()
+        t1 = time.perf_counter()
+        self.timings["output_gather"] += t1 - t0
         if self.rank != 0:
             return None
         view, sim = self.view, self.local
@@ -395,9 +453,9 @@ class ParallelSimulation:
         arr = {k[11:]: a for k, a in g.items() if k.startswith("integrator/")}
         view.integrator_arrays = arr or None
         view.step, view.time = sim.step, sim.time
-        if view.lees_edwards is not None:
-            view.lees_edwards.set_time(sim.time)
-            view.lees_edwards.crossings = self._crossings0 + crossings
+        for (b, _), c0, c in zip(self._boundaries, self._counts0, counts):
+            b.set_time(sim.time)  # (the geometry the view's model and virial read)
+            b.set_event_counts({k: c0[k] + c[k] for k in c})
         if xb is not None:
             _build_as_saved(nl, view.state.box, g, sim.engine.nlist)
             nl.n_builds = sim.engine.nlist.n_builds
@@ -406,6 +464,8 @@ class ParallelSimulation:
         view._v_forces = g["v_forces"]
         # a virial already collected at this step (an earlier output of the same step, or the
         # evaluation of a serial Simulation this one continues) is the serial run's: kept
+        t2 = time.perf_counter()
+        self.timings["output_view"] += t2 - t1
         if want_virial and view.engine.virial_step != view.step:
             scratch = (None if view.f2 is None else np.empty_like(view.f2),
                        None if view.sc is None else np.empty_like(view.sc))
@@ -423,6 +483,7 @@ class ParallelSimulation:
             view._forces_virial_step = view.step
         elif view.model.uses_density:
             view.engine.density(view.state)
+        self.timings["output_virial"] += time.perf_counter() - t2
         return view
 
     def thermo(self) -> dict:
