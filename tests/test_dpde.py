@@ -60,17 +60,43 @@ def test_dpde_energy_second_order_with_conservative_force(one_thread):
     assert err[0] < 1e-3
 
 
-def test_dpde_equilibrium_large_heat_capacity(one_thread):
-    """C = 100 k_B: the kinetic temperature equals the particles' mean temperature within 1%
-    (the O(k_B/C) terms of small particles are not included in this DPDE, as in Espanol 1997).
-    Error of the T_kin mean: N = 1000, per-sample relative spread sqrt(2/(3N)) = 2.6%, 2000 samples
-    5 steps apart with tau_int ~ 10 samples -> ~0.2%; measured ratio 1.003."""
-    sim = _sim(a=25.0)
-    st, m = sim.state, sim.model
+def _equilibrium(C, kB_corrections, samples=1000, every=5):
+    """(T_kin <1/T_i>, <T_i>/T_kin) of DPDE at heat capacity C (N = 1000, a = 25, kappa = 1)."""
+    st = sdpd.fluid_state("sc", 10, spacing=3 ** (-1 / 3), rho0=3.0, kT=1.0, seed=1)
+    model = EnergyConservingDPD(a=25.0, gamma=4.5, kappa=1.0, heat_capacity=C, rc=1.0, initial_temperature=1.0,
+                                kB_corrections=kB_corrections)
+    sim = sdpd.Simulation(st, model, sdpd.ThermalSplitting(0.01), seed=2)
     sim.run(500)
-    tk, tm = [], []
-    for _ in range(2000):
-        sim.run(5)
+    tk, inv, tm = [], [], []
+    for _ in range(samples):
+        sim.run(every)
+        T = model.temperatures(st)
         tk.append(kinetic_temperature(st))
-        tm.append(m.temperatures(st).mean())
-    assert abs(np.mean(tk) / np.mean(tm) - 1) < 0.01
+        inv.append(np.mean(1.0 / T))
+        tm.append(T.mean())
+    return np.mean(tk) * np.mean(inv), np.mean(tm) / np.mean(tk)
+
+
+def test_dpde_equilibrium_large_heat_capacity(one_thread):
+    """C = 100 k_B: the identities of the flat du measure, T_kin <1/T_i> = 1 and
+    <T_i> = (1 + k_B/C) T_kin.  Error of the T_kin mean: N = 1000, per-sample relative spread
+    sqrt(2/(3N)) = 2.6%, 2000 samples 5 steps apart with tau_int ~ 10 samples -> ~0.2%; the
+    particle temperatures average over N = 1000 with spread 1/sqrt(C/k_B) = 10% each, far less;
+    1% is 5 standard errors."""
+    a, b = _equilibrium(100.0, True, samples=2000)
+    assert abs(a - 1) < 0.01, a
+    assert abs(b - 1.01) < 0.01, b
+
+
+def test_dpde_kB_factor_makes_small_particles_equilibrate(one_thread):
+    """C = 5 k_B, where the k_B/C terms are 20%: with the friction factor 1 + d'_ij the
+    identities of exp(S/k_B) du hold (T_kin <1/T_i> = 1, <T_i>/T_kin = 1 + k_B/C = 1.2; measured
+    1.004 and 1.195); without it they fail by ~10% (measured 1.112 and 1.091).  Standard error:
+    T_kin as above with 1000 samples (~0.26%), the particle averages (spread 1/sqrt(5) = 45% per
+    particle over N = 1000, ~0.15% after the same correlation time): 1.5% is ~5 standard errors,
+    and the uncorrected run is more than 20 of them away."""
+    a, b = _equilibrium(5.0, True)
+    assert abs(a - 1) < 0.015, a
+    assert abs(b - 1.2) < 0.015 * 1.2, b
+    a0, b0 = _equilibrium(5.0, False)
+    assert a0 - 1 > 0.06 and 1.2 - b0 > 0.06, (a0, b0)

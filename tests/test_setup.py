@@ -108,6 +108,30 @@ def test_timestep_limits_formulas():
     assert timestep_limits(_model(eta=0.0), st)["viscous"] == math.inf
 
 
+def test_viscous_limit_with_bulk_viscosity_and_the_pair_friction_limit():
+    """The ER pair friction's largest eigenvalue is c F/d^2, c = a + b = (D+2)(D-1) eta/D + (D+1) zeta:
+    the viscous limit falls by c/c(zeta = 0), 3 in 3D at zeta = 5 eta/3 and 4 in 2D at zeta = 2 eta
+    (a = 0).  The pair-friction limit is mu n^2/(c F_max), mu = m/2, F_max = F(0) = 1260/(16 pi h^5)
+    for Lucy in 3D; with a small support (Wendland C4, rc = 2 Delta, 2D) it is the tightest."""
+    st = sdpd.fluid_state("sc", 7, spacing=1.0, rho0=1.0, kT=0.0)
+    kern, eos = sdpd.LucyKernel(rc=3.0, dim=3), sdpd.TaitEOS(rho0=1.0, c0=10.0)
+    base = sdpd.IsothermalSDPD(kern, eos, eta=1.0, kT=0.0).timestep_limits(st)
+    bulk = sdpd.IsothermalSDPD(kern, eos, eta=1.0, zeta=5.0 / 3.0, kT=0.0).timestep_limits(st)
+    assert base["viscous"] == pytest.approx(0.125, rel=1e-12)
+    assert bulk["viscous"] == pytest.approx(0.125 / 3.0, rel=1e-12)
+    assert base["friction"] == pytest.approx(0.5 / ((10.0 / 3.0) * 1260.0 / (16.0 * math.pi * 3.0 ** 5)), rel=1e-9)
+    st2 = sdpd.fluid_state("square", 10, spacing=1.0, rho0=1.0, kT=0.0)
+    k2 = sdpd.LucyKernel(rc=3.0, dim=2)
+    v0 = sdpd.IsothermalSDPD(k2, eos, eta=1.0, kT=0.0).timestep_limits(st2)["viscous"]
+    v2 = sdpd.IsothermalSDPD(k2, eos, eta=1.0, zeta=2.0, kT=0.0).timestep_limits(st2)["viscous"]
+    assert v2 == pytest.approx(v0 / 4.0, rel=1e-12)
+    small = sdpd.IsothermalSDPD(sdpd.WendlandC4Kernel(rc=2.0, dim=2), eos, eta=5.0, kT=0.0).timestep_limits(st2)
+    assert small["limit"] == small["friction"] < small["viscous"]
+    with pytest.raises(sdpd.TimeStepError, match="friction limit"):
+        sdpd.Simulation(st2.copy(), sdpd.IsothermalSDPD(sdpd.WendlandC4Kernel(rc=2.0, dim=2), eos, eta=5.0, kT=0.0),
+                        sdpd.VelocityVerlet(dt=0.5 * (small["friction"] + small["viscous"])))
+
+
 def test_check_timestep_policies():
     lim = {"acoustic": 0.02, "viscous": 0.1, "force": math.inf, "limit": 0.02}
     check_timestep(0.02, lim, "refuse")  # at the limit: fine

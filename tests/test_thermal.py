@@ -106,6 +106,23 @@ def test_domain_violation_is_reported_not_clamped():
     assert np.all(T > 0)
 
 
+def test_er_friction_factor_needs_more_than_half_a_kB_of_heat_capacity():
+    """ER k_B corrections: 1 - d_ij <= 1 - k_B (1/C_i + 1/C_j)/4 at T_i = T_j, so a particle with
+    C_i <= k_B/2 (here C = 0.4 k_B: one molecule of cv = 0.4) is refused before it can turn a pair
+    friction anti-dissipative; C = 0.6 k_B runs, and so does C = 0.4 k_B with the energy measure
+    (factor 1 + d'_ij > 0) or without the corrections."""
+    def sim(cv, **kw):
+        st = sdpd.fluid_state("square", 8, spacing=1.0, rho0=1.0, kT=0.1, seed=1)
+        rel = sdpd.IdealGasParticle(molecular_mass=1.0, cv=cv)  # one molecule per particle: C = cv k_B
+        model = sdpd.ThermalSDPD(sdpd.LucyKernel(3.0, 2), rel, eta=0.1, kappa=0.1, initial_temperature=0.1, **kw)
+        return sdpd.Simulation(st, model, sdpd.ThermalSplitting(0.001), dt_policy="ignore")
+    with pytest.raises(ThermalDomainError, match=r"C_i <= k_B/2.*kB_measure='energy'"):
+        sim(0.4)
+    sim(0.6).run(2)
+    sim(0.4, kB_measure="energy").run(2)
+    sim(0.4, kB_corrections=False).run(2)
+
+
 def test_thermal_timestep_limit():
     sim = _liquid(2, 8, kT=1.0, cv=2.0, kappa=3.0)
     lim = sim.timestep_limits()

@@ -250,7 +250,7 @@ class Guards:
         lim, where = self.last_limits, "at the last good step"
         if lim is None:
             lim, where = self._limits_now, "at this step"
-        names = [k for k in ("acoustic", "viscous", "force", "thermal") if k in lim]
+        names = [k for k in ("acoustic", "viscous", "force", "thermal", "friction") if k in lim]
         which = min(names, key=lambda k: lim[k])
         ratio = sim.integrator.dt / lim[which] if lim[which] > 0 else math.inf
         return which, lim[which], ratio, where
@@ -349,8 +349,10 @@ class Guards:
         return out
 
     def _limits(self, sim, d, vmax, amax) -> dict:
-        """The dt limits at the largest speed and acceleration of every domain (each limit the
-        smallest of the domains': every limit is a minimum over particles)."""
+        """The dt limits at the largest speed and acceleration of every domain, each the
+        smallest of the domains' (the serial limit where a limit is a minimum over particles;
+        a limit from a mean, as DPDE's conduction limit from the mean temperature, is then the
+        most restrictive domain's)."""
         lim = timestep_limits(sim.model, sim.state, d=d, vmax=vmax, amax=amax)
         if self.own_rows is None:
             return lim
@@ -406,7 +408,7 @@ class Guards:
             self._trip(sim, "density", f"{worst:.4g} outside the valid range [{lo:.4g}, {hi:.4g}]",
                        self._ids_where(sim, (rho < lo) | (rho > hi)), self._density_cause(sim, vmax))
         if self.timestep and sim.dt_policy != "ignore" and dt > lim["limit"]:
-            which = min((k for k in ("acoustic", "viscous", "force", "thermal") if k in lim),
+            which = min((k for k in ("acoustic", "viscous", "force", "thermal", "friction") if k in lim),
                         key=lambda k: lim[k])
             msg = f"limit {lim[which]:.4g} exceeded by dt = {dt:g}"
             if sim.dt_policy == "refuse":

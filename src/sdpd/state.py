@@ -326,6 +326,11 @@ class State:
         set)."""
         return (self.box.volume / (self.spacing_count or self.N)) ** (1.0 / self.dim)
 
+    @property
+    def number_density(self) -> float:
+        """n = N/V_box [1/length^D] (N: :attr:`spacing_count` when set)."""
+        return (self.spacing_count or self.N) / self.box.volume
+
     def unwrapped(self):
         return self.x + self.image * self.box.L
 

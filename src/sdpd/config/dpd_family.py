@@ -240,7 +240,8 @@ def dpd_model(case):
     if m["type"] == "dpde":
         return EnergyConservingDPD(a=m["a"], gamma=m["gamma"], kappa=m["kappa"], heat_capacity=m["heat_capacity"],
                                    kB=m["kB"], rc=m["rc"], dim=D, initial_temperature=m["kT"] / m["kB"],
-                                   fluctuations=m["fluctuations"], distribution=m["distribution"])
+                                   fluctuations=m["fluctuations"], distribution=m["distribution"],
+                                   kB_corrections=m["kB_corrections"])
     key = _PARAM_NAME[m["type"]]
     names = tuple(s["types"])
     p = DPDParameters(names, keys=(key, "gamma"))

@@ -368,6 +368,8 @@ DPD_MODELS = {
                              "energy/temperature", minimum=0, exclusive=True),
         "kB": Key("float", 1.0, "Boltzmann constant", "energy/temperature", minimum=0, exclusive=True),
         "fluctuations": Key("bool", True, "false: no random force and no random heat flux"),
+        "kB_corrections": Key("bool", True, "the friction factor 1 + d'_ij that makes exp(S/k_B) du stationary "
+                              "at any C (docs/dpd.md); false: exact only for C >> kB"),
         "distribution": _DIST,
     },
 }

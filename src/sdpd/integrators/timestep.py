@@ -41,7 +41,7 @@ def check_timestep(dt, limits, policy="refuse"):
         raise ValueError(f"check_timestep: policy must be 'refuse', 'warn' or 'ignore', got {policy!r}")
     if policy == "ignore" or dt <= limits["limit"]:
         return
-    names = [k for k in ("acoustic", "viscous", "force", "thermal") if k in limits]
+    names = [k for k in ("acoustic", "viscous", "force", "thermal", "friction") if k in limits]
     which = min(names, key=lambda k: limits[k])
     msg = (f"dt = {dt:g} exceeds the {which} limit {limits[which]:.4g} (docs/model.md; limits: "
            + ", ".join(f"{k} {limits[k]:.4g}" for k in names) + ")")

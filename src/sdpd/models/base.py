@@ -59,8 +59,10 @@ class PairModel(abc.ABC):
     #: the equation of state P(rho) of SPH models (sdpd.physics.eos), None for the DPD family and
     #: for thermal models (their pressure comes from a fundamental relation)
     eos = None
-    #: shear viscosity eta [mass/(length^(D-2) time)] of SPH models (for the viscous dt limit)
+    #: shear and bulk viscosity eta, zeta [mass/(length^(D-2) time)] of SPH models (for the
+    #: viscous dt limits)
     eta = 0.0
+    zeta = 0.0
     #: True: the pair function takes the per-type-pair table of :meth:`pair_table` as its third
     #: argument, ``pair(p, aux, tab, i, j, ...)`` (models with many particle types)
     uses_pair_table = False
@@ -142,16 +144,32 @@ class PairModel(abc.ABC):
         """Largest thermal diffusivity chi [length^2/time] of the particles, or None."""
         return None
 
-    def timestep_limits(self, state, forces=None, d=None, vmax=None, amax=None) -> dict:
-        """{'acoustic', 'viscous', 'force', 'thermal', 'limit'} [time], Delta the spacing::
+    def pair_friction_coefficient(self, dim: int) -> float:
+        """c [mass/(length^(D-2) time)]: the largest eigenvalue of a pair's friction matrix is
+        c F_ij/(d_i d_j).  Espanol-Revenga friction (a I + b e e^T, docs/model.md):
+        c = max(a, a + b) = (D+2)(D-1) eta/D + (D+1) zeta."""
+        D = dim
+        return (D + 2) * (D - 1) * self.eta / D + (D + 1) * self.zeta
 
-            acoustic   dt <= 0.25 Delta / (c + |v|_max)
-            viscous    dt <= 0.125 Delta^2 / nu,  nu = eta / rho
+    def timestep_limits(self, state, forces=None, d=None, vmax=None, amax=None) -> dict:
+        """{'acoustic', 'viscous', 'force', 'thermal', 'friction', 'limit'} [time], Delta the
+        spacing, n the number density, c = :meth:`pair_friction_coefficient`::
+
+            acoustic   dt <= 0.25 Delta / (c_s + |v|_max)
+            viscous    dt <= 0.125 Delta^2 / nu_L,  nu_L = D c / ((D+2)(D-1) rho)
             force      dt <= 0.25 sqrt(Delta / |a|_max)
             thermal    dt <= 0.125 Delta^2 / chi
+            friction   dt <= mu n^2 / (c F_max),  mu = m_min/2, n = rho/m_min
 
-        ``vmax``, ``amax``: the largest speed and acceleration when already known (else from
-        ``state`` and ``forces``)."""
+        nu_L is the kinematic viscosity eta/rho of Morris et al.'s limit for the ER friction at
+        zeta = 0, and grows with the pair's largest friction eigenvalue: with zeta (up to 3 x in 3D,
+        4 x in 2D at the largest zeta) and for the other frictions.  ``friction`` keeps the
+        relaxation rate lambda = c F(r)/(n^2 mu) of a pair below 1/dt even for the closest
+        possible pair (r -> 0, F = F_max), a factor 2 from the explicit friction's instability at
+        lambda dt = 2; pairs at the nearest-neighbour distance relax several times slower
+        (F(Delta) ~ F_max/4 at rc = 2.5-3 Delta).  A small support makes it the tightest limit
+        (F_max grows as rc^-(D+2)).  ``vmax``, ``amax``: the largest speed and acceleration when already known (else
+        from ``state`` and ``forces``)."""
         delta = state.spacing
         if vmax is None:
             vmax = float(np.sqrt((state.v ** 2).sum(1)).max())
@@ -159,7 +177,9 @@ class PairModel(abc.ABC):
             raise ValueError("timestep_limits: this model needs the number densities d")
         c, rho0 = self.sound_speed(state, d), self.reference_density(state, d)
         out = {"acoustic": 0.25 * delta / (c + vmax)}
-        nu = self.eta / rho0
+        D = state.dim
+        cf = self.pair_friction_coefficient(D)
+        nu = D * cf / ((D + 2) * (D - 1) * rho0)
         out["viscous"] = 0.125 * delta ** 2 / nu if nu > 0 else math.inf
         if amax is None and forces is not None:
             amax = float(np.sqrt((forces ** 2).sum(1) / state.mass ** 2).max())
@@ -171,7 +191,12 @@ class PairModel(abc.ABC):
         chi = self.thermal_diffusivity(state, d) if d is not None else None
         if chi is not None and chi > 0:
             out["thermal"] = 0.125 * delta ** 2 / chi
-        out["limit"] = min(out["acoustic"], out["viscous"], out["force"], out["thermal"])
+        out["friction"] = math.inf
+        if cf > 0 and self.kernel is not None:  # n = rho/m: the liquid's density, not the box mean
+            m = float(state.mass.min())
+            n = rho0 / m
+            out["friction"] = 0.5 * m * n * n / (cf * self.kernel.F_max)
+        out["limit"] = min(out.values())
         return out
 
 

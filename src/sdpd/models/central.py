@@ -152,13 +152,11 @@ class CentralSDPD(PairModel):
         """sum_i Psi(V_i), V_i = 1/d_i (docs/model.md)."""
         return float(np.sum(self.eos.free_energy(1.0 / d, state.mass)))
 
-    def timestep_limits(self, state, forces=None, d=None, vmax=None, amax=None) -> dict:
-        """The limits of :meth:`PairModel.timestep_limits` with the viscous one divided by
-        :func:`central_friction_factor` (2D/(D-1)): dt <= 0.125 Delta^2 (D-1) / (2D nu)."""
-        out = super().timestep_limits(state, forces, d=d, vmax=vmax, amax=amax)
-        out["viscous"] = out["viscous"] / central_friction_factor(self.kernel.dim)
-        out["limit"] = min(out["acoustic"], out["viscous"], out["force"], out["thermal"])
-        return out
+    def pair_friction_coefficient(self, dim: int) -> float:
+        """c = 2 (D+2) eta: b~_ij = c F_ij/d^2 at d_i = d_j, :func:`central_friction_factor` x the
+        ER model's (zeta = 0); the viscous limit of :meth:`PairModel.timestep_limits` is then
+        0.125 Delta^2 (D-1) / (2D nu)."""
+        return 2.0 * (dim + 2) * self.eta
 
     def to_dict(self) -> dict:
         return {"type": "central_sdpd", "kernel": self.kernel.to_dict(), "eos": self.eos.to_dict(),

@@ -475,7 +475,7 @@ class DPD(PairModel):
         3D single type only, else nan (a per-particle pressure is not defined in DPD)."""
         if self.n_types != 1 or state.dim != 3:
             return np.full(state.N, np.nan)
-        rho = state.N / state.box.volume
+        rho = state.number_density
         a = self.params.table(self.param_keys[0])[0, 0]
         return np.full(state.N, rho * self.kT + 0.101 * a * rho * rho * self.rc ** 4)
 
@@ -490,7 +490,7 @@ class DPD(PairModel):
         used (the random force scales as dt^-1/2, so a force-based limit has no meaning here).
         """
         D = state.dim
-        n = state.N / state.box.volume
+        n = state.number_density
         vol = (4.0 / 3.0 * math.pi if D == 3 else math.pi) * self.rc ** D
         nc = n * vol  # neighbours within r_c
         m = float(state.mass.min())

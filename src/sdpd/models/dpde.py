@@ -5,9 +5,16 @@ Each particle carries an internal energy u_i = C T_i (constant heat capacity C p
 Pair forces on i from j, with w(r) = max(1 - r/r_c, 0), e_ij = r_ij/r_ij, v_ij = v_i - v_j::
 
     F^C_ij =  a w e_ij                                           (a pair potential: reversible)
-    F^D_ij = -gamma w^2 (e_ij . v_ij) e_ij
+    F^D_ij = -gamma (1 + d'_ij) w^2 (e_ij . v_ij) e_ij,   d'_ij = k_B (T_i^2 + T_j^2) / (C (T_i + T_j)^2)
     F^R_ij =  sigma_ij w xi_ij e_ij / sqrt(dt),   sigma_ij^2 = 2 gamma k_B Theta_ij,
               Theta_ij = 2 T_i T_j / (T_i + T_j)   (1/Theta_ij = (1/T_i + 1/T_j)/2)
+
+The factor 1 + d'_ij (``kB_corrections=True``, default) is the k_B div M drift of the noise
+amplitude's dependence on u_i, u_j (sigma_ij^2 grows with Theta_ij): with it the Fokker-Planck
+equation has the stationary density exp(S/k_B) in the flat measure prod du_i, S = sum_i C ln u_i,
+for any C, whose identities are 1/<1/T_i> = T_kin and <T_i> = (1 + k_B/C) T_kin (docs/dpd.md;
+it is the "energy" convention of non-isothermal SDPD, docs/thermal.md).  Without it the
+equilibrium is exact only as k_B/C -> 0.
 
 Internal energy: the mechanical heat -(1/2) sum_j (F^D_ij + F^R_ij) . v_ij dt plus the Ito term
 (the kinetic energy the pair forces give is taken from u_i, u_j; booked exactly by
@@ -41,7 +48,7 @@ from ..physics import FASTMATH
 
 __all__ = ["EnergyConservingDPD", "dpde_pair"]
 
-_A, _GAMMA, _KB, _KAPPA, _DT, _INVDT, _DIST, _NOISE_ON = range(8)
+_A, _GAMMA, _KB, _KAPPA, _DT, _INVDT, _DIST, _NOISE_ON, _KB_OVER_C = range(9)
 _T, _INV_M = range(2)
 
 
@@ -58,6 +65,9 @@ def dpde_pair(p, aux, i, j, dx, dy, dz, r, vx, vy, vz, fk, key, sgn):
     d_ = -p[_GAMMA] * w * w * ev
     Ti = aux[i, _T]
     Tj = aux[j, _T]
+    if p[_KB_OVER_C] > 0.0:  # the k_B/C drift of the flat du measure: gamma (1 + d'_ij)
+        tt = Ti + Tj
+        d_ *= 1.0 + p[_KB_OVER_C] * (Ti * Ti + Tj * Tj) / (tt * tt)
     r_ = 0.0
     q = p[_KAPPA] * w * w * (1.0 / Ti - 1.0 / Tj)
     if p[_NOISE_ON] > 0.0:
@@ -99,6 +109,10 @@ class EnergyConservingDPD(ThermalModel):
         (``state.extra["T0"]`` takes precedence).
     fluctuations : bool
         False: no random force and no random heat flux (deterministic limit).
+    kB_corrections : bool
+        The friction gamma (1 + d'_ij) of the module docstring, which makes exp(S/k_B) in the flat
+        du measure stationary for any C (default True); False: gamma alone, exact only as
+        k_B/C -> 0.
     """
 
     pair_function = dpde_pair
@@ -111,7 +125,7 @@ class EnergyConservingDPD(ThermalModel):
 
     def __init__(self, a: float, gamma: float, kappa: float, heat_capacity: float, kB: float = 1.0,
                  rc: float = 1.0, dim: int = 3, initial_temperature=None, fluctuations: bool = True,
-                 distribution: str = "uniform"):
+                 distribution: str = "uniform", kB_corrections: bool = True):
         name = type(self).__name__
         for n_, v in (("a", a), ("gamma", gamma), ("kappa", kappa)):
             if not math.isfinite(float(v)) or (n_ != "a" and float(v) < 0):
@@ -126,6 +140,7 @@ class EnergyConservingDPD(ThermalModel):
         self.kernel = PairWeight(float(rc), dim)
         self.initial_temperature = initial_temperature
         self.fluctuations, self.distribution = bool(fluctuations), distribution
+        self.kB_corrections = bool(kB_corrections)
 
     @property
     def kB(self) -> float:
@@ -139,11 +154,12 @@ class EnergyConservingDPD(ThermalModel):
         return thermal_skin(self.rc, dt, v_rms)
 
     def parameters(self, dt: float) -> np.ndarray:
-        p = np.zeros(8)
+        p = np.zeros(9)
         p[_A], p[_GAMMA], p[_KB], p[_KAPPA] = self.a, self.gamma, self.kB, self.kappa
         p[_DT], p[_INVDT] = dt, 1.0 / dt
         p[_DIST] = NOISE_DISTRIBUTIONS[self.distribution]
         p[_NOISE_ON] = 1.0 if self.kB > 0 else 0.0
+        p[_KB_OVER_C] = self.kB / self.C if self.kB_corrections else 0.0
         return p
 
     def _ensure_field(self, state):
@@ -207,7 +223,7 @@ class EnergyConservingDPD(ThermalModel):
         plus the conduction rate kappa n_c <w^2>/(C T^2) (linearised du/dt), each <= 0.5/dt
         (<w^2> over the cut-off sphere: 0.1 in 3D, 1/6 in 2D)."""
         D = state.dim
-        n = state.N / state.box.volume
+        n = state.number_density
         nc = n * (4.0 / 3.0 * math.pi if D == 3 else math.pi) * self.rc ** D
         w2 = 0.1 if D == 3 else 1.0 / 6.0
         m = float(state.mass.min())
@@ -224,7 +240,8 @@ class EnergyConservingDPD(ThermalModel):
     def to_dict(self) -> dict:
         return {"type": "dpde", "a": self.a, "gamma": self.gamma, "kappa": self.kappa,
                 "heat_capacity": self.C, "kB": self.kB_value, "rc": self.rc, "dim": self.kernel.dim,
-                "fluctuations": self.fluctuations, "distribution": self.distribution}
+                "fluctuations": self.fluctuations, "distribution": self.distribution,
+                "kB_corrections": self.kB_corrections}
 
     def __repr__(self):
         return (f"EnergyConservingDPD(a={self.a}, gamma={self.gamma}, kappa={self.kappa}, "

@@ -157,7 +157,7 @@ class ManyBodyDPD(DPD):
         at density rhobar feels 2 B rhobar / r_d per neighbour inside r_d.  The density is the box
         mean or Warren's liquid density 6, whichever is larger (a slab's box mean is too low)."""
         D = state.dim
-        n = max(state.N / state.box.volume, 6.0)
+        n = max(state.number_density, 6.0)
         vol = (4.0 / 3.0 * math.pi if D == 3 else math.pi)
         nc, nd = n * vol * self.rc ** D, n * vol * self.r_d ** D
         m = float(state.mass.min())

@@ -265,15 +265,20 @@ class SpinSDPD(PairModel):
         lam = self.a / (self.inertia * self.eos.rho0 * self.spacing ** 2)
         return lam if self.dim == 2 else 2.0 * lam / 3.0
 
+    def pair_friction_coefficient(self, dim: int) -> float:
+        """c = max(a, a + b) of the spin model's coefficients (:func:`spin_friction_factor` x the
+        ER model's at the same eta, zeta: 4 in 2D, 2 in 3D at zeta = 0)."""
+        a, b = spin_viscous_coefficients(self.eta, self.zeta, dim)
+        return max(a, a + b)
+
     def timestep_limits(self, state, forces=None, d=None, vmax=None, amax=None) -> dict:
-        """The limits of :meth:`PairModel.timestep_limits` with the viscous one divided by
-        :func:`spin_friction_factor` (4 in 2D, 2 in 3D at zeta = 0) and at most 0.5/lambda
-        (:meth:`spin_relaxation_rate`)."""
+        """The limits of :meth:`PairModel.timestep_limits` (with this model's friction
+        coefficient), the viscous one at most 0.5/lambda (:meth:`spin_relaxation_rate`)."""
         out = super().timestep_limits(state, forces, d=d, vmax=vmax, amax=amax)
-        visc = out["viscous"] / spin_friction_factor(self.eta, self.zeta, self.dim)
         lam = self.spin_relaxation_rate()
-        out["viscous"] = min(visc, 0.5 / lam) if lam > 0 else visc
-        out["limit"] = min(out["acoustic"], out["viscous"], out["force"], out["thermal"])
+        if lam > 0:
+            out["viscous"] = min(out["viscous"], 0.5 / lam)
+        out["limit"] = min(v for k, v in out.items() if k != "limit")
         return out
 
     def free_energy(self, state, d):

@@ -319,7 +319,23 @@ class ThermalSDPD(ThermalModel):
         out[:, _T] = T
         out[:, _KBC] = self.kB / self.relation.heat_capacity(U, V, m)
         out[:, _INV_M] = 1.0 / m
+        if self.measure_code == KB_MEASURES["ER"]:
+            self._check_friction_factor(state, out[:, _KBC])
         return out
+
+    @staticmethod
+    def _check_friction_factor(state, kb_over_c):
+        """The ER friction factor 1 - d_ij, d_ij = k_B T_iT_j (1/C_i + 1/C_j)/(T_i + T_j)^2 <=
+        k_B (1/C_i + 1/C_j)/4, stays positive for every pair when every C_i > k_B/2; a particle
+        with C_i <= k_B/2 (less than one quadratic degree of freedom) could make the friction of
+        its pairs vanish or turn anti-dissipative: ThermalDomainError."""
+        if kb_over_c.shape[0] and float(kb_over_c.max()) >= 2.0:
+            bad = kb_over_c >= 2.0
+            raise ThermalDomainError(
+                f"{int(bad.sum())} particle(s) with heat capacity C_i <= k_B/2, ids {state.id[bad][:10].tolist()}: "
+                f"the friction factor 1 - d_ij of the k_B corrections (kB_measure='ER') can reach 0 or turn "
+                f"negative; use particles with C_i >> k_B (larger particles), kB_measure='energy' (friction "
+                f"factor 1 + d'_ij > 0) or kB_corrections=False (docs/thermal.md)")
 
     # ------------------------------------------------------------------ totals
     def total_energy(self, state, d) -> float:

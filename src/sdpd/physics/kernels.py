@@ -217,6 +217,12 @@ class Kernel:
         return -r * self.F(r)
 
     @property
+    def F_max(self) -> float:
+        """The largest F(r) = -W'(r)/r over 0 <= r < rc [1/length^(D+2)] (at r = 0 for every
+        kernel here; taken over 65 radii to hold for any shape)."""
+        return float(self.F(np.linspace(0.0, self.rc, 65)).max())
+
+    @property
     def W0(self) -> float:
         """Self contribution W(0) to the number density."""
         return float(self.w_norm * self.shape_w(0.0))
