@@ -1,7 +1,10 @@
 """Worker for tests/test_thermal_equilibrium.py: one equilibrium run of ThermalSDPD with small
 ideal-gas particles (C = 5 k_B), run in its own process so that two runs use the two cores.
 
-    python _thermal_worker.py MEASURE CORRECTIONS DT STEPS SEED  -> one JSON line on stdout
+    python _thermal_worker.py MEASURE CORRECTIONS DT STEPS SEED [FORM DIM NOISE]  -> one JSON line
+
+FORM: energy (default) or entropy; DIM: 2 (default; 10 x 10 square lattice, rc = 3 Delta) or 3
+(6^3 simple cubic, rc = 2.4 Delta); NOISE: vector (default) or review.
 """
 import json
 import sys
@@ -15,13 +18,18 @@ from sdpd.analysis.observables import kinetic_temperature
 SAMPLE = 5
 
 
-def run(measure, corrections, dt, steps, seed):
-    # 10 x 10 square lattice, Delta = 1, m = 1, rc = 3 Delta; ideal-gas particles of N_m = 2
-    # molecules with c_v = 5/2: C = 5 k_B (docs/thermal.md)
-    st = sdpd.fluid_state("square", 10, spacing=1.0, rho0=1.0, kT=1.0, seed=5)
+def run(measure, corrections, dt, steps, seed, form="energy", dim=2, noise="vector"):
+    # 2D: 10 x 10 square lattice, rc = 3 Delta; 3D: 6^3 simple cubic, rc = 2.4 Delta; Delta = 1,
+    # m = 1; ideal-gas particles of N_m = 2 molecules with c_v = 5/2: C = 5 k_B (docs/thermal.md)
+    if dim == 2:
+        st = sdpd.fluid_state("square", 10, spacing=1.0, rho0=1.0, kT=1.0, seed=5)
+        kernel = sdpd.LucyKernel(3.0, 2)
+    else:
+        st = sdpd.fluid_state("sc", 6, spacing=1.0, rho0=1.0, kT=1.0, seed=5)
+        kernel = sdpd.LucyKernel(2.4, 3)
     rel = sdpd.IdealGasParticle(molecular_mass=0.5, cv=2.5, kB=1.0)
-    model = sdpd.ThermalSDPD(sdpd.LucyKernel(3.0, 2), rel, eta=0.5, kappa=0.5, kB_corrections=corrections,
-                             kB_measure=measure, initial_temperature=1.0)
+    model = sdpd.ThermalSDPD(kernel, rel, eta=0.5, kappa=0.5, kB_corrections=corrections, form=form,
+                             noise=noise, kB_measure=measure, initial_temperature=1.0)
     sim = sdpd.Simulation(st, model, sdpd.ThermalSplitting(dt), seed=seed)
     sim.run(int(round(5.0 / dt)))  # equilibration: 5 time units, >> the energy-exchange time ~0.5
     tk, tm, ti = [], [], []
@@ -47,4 +55,5 @@ def run(measure, corrections, dt, steps, seed):
 
 if __name__ == "__main__":
     m, c, dt, steps, seed = sys.argv[1:6]
-    print(json.dumps(run(m, c == "1", float(dt), int(steps), int(seed))))
+    form, dim, noise = (sys.argv[6:9] + ["energy", "2", "vector"][len(sys.argv[6:9]):])
+    print(json.dumps(run(m, c == "1", float(dt), int(steps), int(seed), form, int(dim), noise)))

@@ -384,3 +384,59 @@ def test_heat_flux_and_temperature_profile(one_thread):
     assert np.all(n == 10)
     x0 = np.sort(np.unique(np.round(st.x[:, 0], 9)))  # one lattice column per bin
     assert np.allclose(T, 1.0 + A * np.sin(k * x0), atol=1e-12)
+
+
+def test_thermal_noise_covariance_of_a_pair_at_two_temperatures():
+    """Pair-level fluctuation-dissipation at T_i != T_j (docs/thermal.md, "Noise"): isolated dimers,
+    the lower id at T_i = 1, the other at T_j = 2 (h_ij = T_iT_j/(T_i+T_j) = 2/3), at rest, energy
+    form.  The random force has <f f^T> = K_ij/dt, K_ij = 4 k_B h_ij g (a I + b e e^T) (a != b:
+    zeta > 0), the random heat flux <q^2> = C_ij^2/dt, C_ij^2 = 4 k_B kappa T_i T_j g, the two are
+    uncorrelated, both have mean 0, and both are antisymmetric within the pair (momentum and
+    energy conserved pair by pair).  The review's construction (A e W + B e x T, docs/thermal.md),
+    whose covariance is the same K_ij.  g = F(r)/d^2 with d = W(0) + W(r).  Samples: 5^3 dimers x
+    150 steps (n = 18,750); each moment is checked to 5 standard errors estimated from the same
+    samples (about 1% of a diagonal element, against the 11% by which 2 k_B (T_i+T_j)/2 would
+    miss 4 k_B h_ij)."""
+    from test_forces import E3, _dimer_lattice
+    from reference_forces import kernel_WF
+    dim, rc, r, dt, kappa = 3, 1.0, 0.55, 0.01, 0.7
+    st = _dimer_lattice(dim, r * E3, 5, rc)
+    rel = sdpd.IdealGasParticle(molecular_mass=0.001, cv=1.5)  # C = 1500 k_B per particle
+    kern = sdpd.LucyKernel(rc=rc, dim=dim)
+    kw = dict(eta=1.0, zeta=0.6, kappa=kappa, form="energy", noise="review", initial_temperature=1.0)
+    noisy, quiet = sdpd.ThermalSDPD(kern, rel, **kw), sdpd.ThermalSDPD(kern, rel, fluctuations=False, **kw)
+    T = np.where(st.id % 2 == 0, 1.0, 2.0)
+    C = rel.heat_capacity(np.ones(st.N), np.ones(st.N), st.mass)
+    st.extra["U"] = C * T
+    sims = [sdpd.Simulation(st.copy(), m, sdpd.ThermalSplitting(dt), seed=11, dt_policy="ignore") for m in (noisy, quiet)]
+    for s in sims:
+        s.state.v[:] = 0.0
+
+    def evaluate(s, step):
+        f, f2, sc = np.zeros((s.state.N, 3)), np.zeros((s.state.N, 3)), np.zeros_like(s.sc)
+        s.engine.forces(s.state, s.state.v, step, dt, s.seed, f, False, f2, sc)
+        o = np.argsort(s.state.id)
+        return f2[o], sc[o, 0]
+    _, q0 = evaluate(sims[1], 1)  # the conduction (deterministic; no friction at rest)
+    fs, qs = [], []
+    for step in range(1, 151):
+        fr, q = evaluate(sims[0], step)
+        q = q - q0
+        assert np.allclose(fr[1::2], -fr[0::2], rtol=0, atol=1e-12 * np.abs(fr).max())
+        assert np.allclose(q[1::2], -q[0::2], rtol=0, atol=1e-12 * np.abs(q).max())
+        fs.append(fr[0::2])
+        qs.append(q[0::2])
+    X = np.concatenate([np.concatenate(fs), np.concatenate(qs)[:, None]], axis=1)  # (n, 4): f_x, f_y, f_z, q
+    n = X.shape[0]
+    W, F = kernel_WF("lucy", dim, rc, np.array([0.0, r]))
+    g = F[1] / W.sum() ** 2
+    h = 1.0 * 2.0 / 3.0
+    a, b = noisy.a, noisy.b
+    assert abs(a - b) > 0.9
+    expect = np.zeros((4, 4))
+    expect[:3, :3] = 4 * h / dt * g * (a * np.eye(3) + b * np.outer(E3, E3))
+    expect[3, 3] = 4 * kappa * 1.0 * 2.0 * g / dt
+    assert np.all(np.abs(X.mean(0)) < 5 * np.sqrt(np.diag(expect) / n)), X.mean(0)
+    prod = X[:, :, None] * X[:, None, :]
+    se = prod.std(0) / math.sqrt(n)
+    assert np.all(np.abs(prod.mean(0) - expect) < 5 * se), (prod.mean(0) - expect) / se

@@ -32,11 +32,12 @@ WORKER = os.path.join(os.path.dirname(__file__), "_thermal_worker.py")
 K = 5.0
 
 
-def _launch(measure, corrections, dt, steps, seed):
+def _launch(measure, corrections, dt, steps, seed, variant=("energy", 2, "vector")):
+    """One worker run; ``variant``: (form, dimension, noise)."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     return subprocess.Popen([sys.executable, WORKER, measure, "1" if corrections else "0", str(dt),
-                             str(steps), str(seed)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=env)
+                             str(steps), str(seed), *map(str, variant)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
 
 
 def _result(p):
@@ -112,6 +113,25 @@ def test_both_conventions_within_one_percent(long_runs):
     _assert_within(_ratios(long_runs["ER"]), ER_IDENTITIES, 0.01)
     _assert_within(_ratios(long_runs["energy"]), ENERGY_IDENTITIES, 0.01)
     assert long_runs["ER"]["energy_drift"] < 1e-10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", [("entropy", 2, "vector"), ("energy", 3, "vector"), ("energy", 2, "review")],
+                         ids=["entropy-2D", "energy-3D", "review-noise-2D"])
+def test_identities_in_the_entropy_form_in_3d_and_with_the_review_noise(variant):
+    """The same identities, both conventions, 40,000 steps each, for the entropy form (2D), in 3D
+    (6^3 particles, rc = 2.4 Delta) and with the review's noise construction (2D): each within 4
+    of its standard errors, 4 errors below 3% (~2 minutes on 2 cores per variant)."""
+    procs = {k: _launch(k, True, 0.01, 40_000, 4, variant) for k in ("ER", "energy")}
+    res = {k: _result(p) for k, p in procs.items()}
+    for k, r in res.items():
+        q = _ratios(r)
+        print(f"{variant} {k}: <T_i>/T_kin = {q['mean_over_kin'][0]:.4f} +- {q['mean_over_kin'][1]:.4f}, "
+              f"T_kin <1/T_i> = {q['kin_times_inv'][0]:.4f} +- {q['kin_times_inv'][1]:.4f}")
+    _assert_within_errors(_ratios(res["ER"]), ER_IDENTITIES)
+    _assert_within_errors(_ratios(res["energy"]), ENERGY_IDENTITIES)
+    if variant[0] == "energy":
+        assert res["ER"]["energy_drift"] < 1e-10
 
 
 def test_without_kB_corrections_both_identities_fail(short_runs):

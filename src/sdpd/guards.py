@@ -40,6 +40,11 @@ Every ``pair_period`` steps (default 500) and before every checkpoint, from the 
    r = 0 weakens as rc^-(D+2)); that is the model's behaviour, not a numerical blow-up
    (docs/io.md, "Pairing", has the measured kernels and supports).
 
+Under a domain decomposition (:class:`sdpd.parallel.ParallelSimulation`) each rank checks the
+rows of its own particles (``own_rows``) and every measurement is combined over the ranks
+(``domains.allgather``) before a decision is taken, so every rank raises the same error at the
+same check as the serial run.
+
 The error message has the fixed form (``GuardError``)::
 
     step <S>: <quantity> <what> for particle ids [<ids>]; likely cause: <cause>
