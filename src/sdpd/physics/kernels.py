@@ -28,6 +28,7 @@ Wendland C6     rc        78/(7 pi)        1365/(64 pi)    (1-u)^8 (1+8u+25u^2+3
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numba as nb
@@ -216,7 +217,7 @@ class Kernel:
         r = np.asarray(r, dtype=np.float64)
         return -r * self.F(r)
 
-    @property
+    @functools.cached_property
     def F_max(self) -> float:
         """The largest F(r) = -W'(r)/r over 0 <= r < rc [1/length^(D+2)] (at r = 0 for every
         kernel here; taken over 65 radii to hold for any shape)."""
