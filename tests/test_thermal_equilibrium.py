@@ -116,13 +116,16 @@ def test_both_conventions_within_one_percent(long_runs):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("variant", [("entropy", 2, "vector"), ("energy", 3, "vector"), ("energy", 2, "review")],
+@pytest.mark.parametrize("variant,steps", [(("entropy", 2, "vector"), 40_000), (("energy", 3, "vector"), 40_000),
+                                           (("energy", 2, "review"), 80_000)],
                          ids=["entropy-2D", "energy-3D", "review-noise-2D"])
-def test_identities_in_the_entropy_form_in_3d_and_with_the_review_noise(variant):
-    """The same identities, both conventions, 40,000 steps each, for the entropy form (2D), in 3D
-    (6^3 particles, rc = 2.4 Delta) and with the review's noise construction (2D): each within 4
-    of its standard errors, 4 errors below 3% (~2 minutes on 2 cores per variant)."""
-    procs = {k: _launch(k, True, 0.01, 40_000, 4, variant) for k in ("ER", "energy")}
+def test_identities_in_the_entropy_form_in_3d_and_with_the_review_noise(variant, steps):
+    """The same identities, both conventions, for the entropy form (2D), in 3D (6^3 particles,
+    rc = 2.4 Delta) and with the review's noise construction (2D): each within 4 of its standard
+    errors, 4 errors below 3%.  40,000 steps each (~1 minute on 2 cores per variant); the review
+    noise's T_kin <1/T_i> series decorrelates more slowly (error 0.8% at 40,000 steps), so it runs
+    80,000."""
+    procs = {k: _launch(k, True, 0.01, steps, 4, variant) for k in ("ER", "energy")}
     res = {k: _result(p) for k, p in procs.items()}
     for k, r in res.items():
         q = _ratios(r)
