@@ -158,7 +158,8 @@ def _dimer_lattice(dim, sep, n, rc):
     ("vector", 3, "gaussian"),
     pytest.param("vector", 2, "uniform", marks=pytest.mark.slow),  # 2D: ("matrix", 2, "gaussian") stays
     ("matrix", 3, "gaussian"), ("matrix", 3, "uniform"),
-    ("matrix", 2, "gaussian"), ("vector", 3, "uniform"),
+    ("matrix", 2, "gaussian"),
+    pytest.param("vector", 3, "uniform", marks=pytest.mark.slow),  # (matrix, 3, uniform) stays
 ])
 def test_random_force_covariance(noise, dim, dist):
     """FDT, docs/model.md: <f^R f^R^T> = (2 kT/dt) g (a I + b e e^T), mean 0, for both constructions,

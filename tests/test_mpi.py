@@ -192,7 +192,7 @@ def test_cli_unstable_run_under_mpiexec_stops_as_the_serial_one(tmp_path):
 
 @pytest.mark.parametrize("case", [
     "shear2d",
-    "taylor_couette2d",
+    pytest.param("taylor_couette2d", marks=pytest.mark.slow),  # curved walls: the moving disc of the trajectory check
     pytest.param("polymer3d", marks=pytest.mark.slow),  # (the default case above has a sibling run)
     pytest.param("couette2d", marks=pytest.mark.slow),
     pytest.param("polymer_shear2d", marks=pytest.mark.slow)])
