@@ -440,3 +440,23 @@ def test_thermal_noise_covariance_of_a_pair_at_two_temperatures():
     prod = X[:, :, None] * X[:, None, :]
     se = prod.std(0) / math.sqrt(n)
     assert np.all(np.abs(prod.mean(0) - expect) < 5 * se), (prod.mean(0) - expect) / se
+
+
+def test_viscous_heating_under_lees_edwards_shear():
+    """Thermal SDPD (energy form, deterministic) under Lees-Edwards shear at gamma-dot = 0.05,
+    started on the simple-shear profile: the internal energy grows at eta gamma-dot^2 V (the work
+    the sheared boundary does, turned into heat), within 3% over 500 steps (measured 0.996; a 2D
+    square start at this strain keeps its rows, whose viscosity is the input eta,
+    docs/walls-and-flows.md)."""
+    from sdpd.boundaries.lees_edwards import shear_velocities
+    gd, eta = 0.05, 5.0
+    st = sdpd.fluid_state("square", (20, 20), spacing=1.0, rho0=1.0, kT=0.0, seed=1)
+    shear_velocities(st, gd)
+    rel = sdpd.TaitThermalParticle(sdpd.TaitEOS(rho0=1.0, c0=10.0), cv=100.0, T_ref=1.0, kB=1.0)
+    model = sdpd.ThermalSDPD(sdpd.LucyKernel(3.0, 2), rel, eta=eta, kappa=1.0, form="energy", fluctuations=False,
+                             initial_temperature=1.0)
+    sim = sdpd.Simulation(st, model, sdpd.ThermalSplitting(0.02), seed=1, lees_edwards=sdpd.LeesEdwards(gd))
+    U0 = float(sim.state.extra["U"].sum())
+    sim.run(500)
+    rate = (float(sim.state.extra["U"].sum()) - U0) / sim.time
+    assert rate / (eta * gd ** 2 * st.box.volume) == pytest.approx(1.0, abs=0.03)
