@@ -65,7 +65,7 @@ import numpy as np
 
 from .errors import SimulationError
 from .physics.kernels import KERNELS
-from .integrators.timestep import TimeStepWarning, timestep_limits
+from .integrators.timestep import LIMIT_NAMES, TimeStepWarning, timestep_limits
 
 __all__ = ["Guards", "GuardError", "PairingWarning", "scan_particles", "nearest_partners2"]
 
@@ -255,7 +255,7 @@ class Guards:
         lim, where = self.last_limits, "at the last good step"
         if lim is None:
             lim, where = self._limits_now, "at this step"
-        names = [k for k in ("acoustic", "viscous", "force", "thermal", "friction") if k in lim]
+        names = [k for k in LIMIT_NAMES if k in lim]
         which = min(names, key=lambda k: lim[k])
         ratio = sim.integrator.dt / lim[which] if lim[which] > 0 else math.inf
         return which, lim[which], ratio, where
@@ -413,7 +413,7 @@ class Guards:
             self._trip(sim, "density", f"{worst:.4g} outside the valid range [{lo:.4g}, {hi:.4g}]",
                        self._ids_where(sim, (rho < lo) | (rho > hi)), self._density_cause(sim, vmax))
         if self.timestep and sim.dt_policy != "ignore" and dt > lim["limit"]:
-            which = min((k for k in ("acoustic", "viscous", "force", "thermal", "friction") if k in lim),
+            which = min((k for k in LIMIT_NAMES if k in lim),
                         key=lambda k: lim[k])
             msg = f"limit {lim[which]:.4g} exceeded by dt = {dt:g}"
             if sim.dt_policy == "refuse":

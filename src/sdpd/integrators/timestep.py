@@ -13,7 +13,10 @@ from __future__ import annotations
 
 import warnings
 
-__all__ = ["timestep_limits", "check_timestep", "TimeStepError", "TimeStepWarning"]
+__all__ = ["timestep_limits", "check_timestep", "TimeStepError", "TimeStepWarning", "LIMIT_NAMES"]
+
+#: the keys of a limits dict besides "limit" (the smallest), in the order messages list them
+LIMIT_NAMES = ("acoustic", "viscous", "force", "thermal", "friction")
 
 
 class TimeStepError(ValueError):
@@ -41,7 +44,7 @@ def check_timestep(dt, limits, policy="refuse"):
         raise ValueError(f"check_timestep: policy must be 'refuse', 'warn' or 'ignore', got {policy!r}")
     if policy == "ignore" or dt <= limits["limit"]:
         return
-    names = [k for k in ("acoustic", "viscous", "force", "thermal", "friction") if k in limits]
+    names = [k for k in LIMIT_NAMES if k in limits]
     which = min(names, key=lambda k: limits[k])
     msg = (f"dt = {dt:g} exceeds the {which} limit {limits[which]:.4g} (docs/model.md; limits: "
            + ", ".join(f"{k} {limits[k]:.4g}" for k in names) + ")")
